@@ -1,0 +1,174 @@
+"""The component interface every physical part of the co-simulation implements (DESIGN.md §3).
+
+A component declares its variables once, in :meth:`Component.setup`, from its structural
+parameters (which fix array shapes, as an FMU's model description does), then steps:
+
+    class Lag(Component):
+        def setup(self, params):
+            return [Variable("u", "input", "N"), Variable("y", "output", "N", summary=True)]
+        def step(self, t, dt):
+            self["y"] = self["y"] + (self["u"] - self["y"]) * (1 - math.exp(-dt / self.tau))
+
+Values live in ``self.values`` as float64 numpy arrays of the declared shape (0-d for scalars).
+The orchestrator writes inputs before ``step`` and reads outputs after it; nothing else passes
+between components.
+"""
+from __future__ import annotations
+
+import copy
+import pickle
+from dataclasses import dataclass, field
+from typing import Any, Iterable
+
+import numpy as np
+
+from .units import UnitError, parse_unit
+
+CAUSALITIES = ("parameter", "input", "output", "local")
+
+
+class ComponentError(RuntimeError):
+    """An error raised by or about one component; the message names it."""
+
+
+@dataclass(frozen=True)
+class Variable:
+    """One declared variable.
+
+    name:      identifier, unique within the component (letters, digits, ``_``)
+    causality: ``parameter`` | ``input`` | ``output`` | ``local``
+    unit:      SI unit string (``"m/s"``, ``"N"``, ``"1"`` for dimensionless, ``"rad"``)
+    shape:     array shape, ``()`` for a scalar; layouts are documented in ``doc``
+    doc:       what it is, including the array layout (``[blade, element]``)
+    group:     outputs of one group share one MCAP channel ``/<component>/<group>``
+    summary:   listed by ``cosim summary`` (last and mean values)
+    start:     initial value (scalar broadcast to shape); default 0
+    """
+
+    name: str
+    causality: str
+    unit: str = "1"
+    shape: tuple[int, ...] = ()
+    doc: str = ""
+    group: str = "outputs"
+    summary: bool = False
+    start: Any = 0.0
+
+    def __post_init__(self):
+        if not self.name.isidentifier():
+            raise ValueError(f"variable name {self.name!r} is not an identifier")
+        if self.causality not in CAUSALITIES:
+            raise ValueError(
+                f"variable {self.name!r}: causality {self.causality!r} is not one of {CAUSALITIES}")
+        try:
+            parse_unit(self.unit)
+        except UnitError as exc:
+            raise ValueError(f"variable {self.name!r}: {exc}") from None
+        shape = tuple(int(n) for n in self.shape)
+        if any(n < 0 for n in shape):
+            raise ValueError(f"variable {self.name!r}: negative dimension in shape {shape}")
+        object.__setattr__(self, "shape", shape)
+
+    @property
+    def size(self) -> int:
+        return int(np.prod(self.shape, dtype=np.int64)) if self.shape else 1
+
+
+class Component:
+    """Base class. Subclasses implement :meth:`setup` and :meth:`step`; others are optional.
+
+    ``substeps`` is the component's integer sub-step ratio for multirate stepping: within one
+    communication step ``dt`` it is stepped ``substeps`` times with ``dt/substeps`` and its inputs
+    held (DESIGN.md §3, e.g. a propeller at 5.67x main-rotor speed).
+    """
+
+    #: attribute names that are configuration, not state; excluded from get_state/set_state
+    _not_state: tuple[str, ...] = ("name", "variables", "_by_name", "params")
+
+    def __init__(self, name: str, substeps: int = 1, **params):
+        if not str(name).isidentifier():
+            raise ComponentError(f"component name {name!r} must be an identifier")
+        if int(substeps) != substeps or substeps < 1:
+            raise ComponentError(f"component {name!r}: substeps must be a positive integer, got {substeps!r}")
+        self.name = name
+        self.substeps = int(substeps)
+        self.params = dict(params)
+        self.variables: list[Variable] = list(self.setup(self.params))
+        self._by_name: dict[str, Variable] = {}
+        for v in self.variables:
+            if v.name in self._by_name:
+                raise ComponentError(f"component {name!r} declares variable {v.name!r} twice")
+            self._by_name[v.name] = v
+        self.values: dict[str, np.ndarray] = {
+            v.name: np.broadcast_to(np.asarray(v.start, dtype=float), v.shape).copy()
+            for v in self.variables}
+
+    # ----- to implement -------------------------------------------------------------------
+    def setup(self, params: dict) -> Iterable[Variable]:
+        """Declare the variables from the structural parameters."""
+        raise NotImplementedError
+
+    def initialize(self, t0: float) -> None:
+        """Called once before the first step, after parameters and start values are set."""
+
+    def step(self, t: float, dt: float) -> None:
+        """Read inputs, advance from ``t`` to ``t + dt``, write outputs."""
+        raise NotImplementedError
+
+    def terminate(self) -> None:
+        """Release resources; called once, also after a failed run."""
+
+    def events(self) -> list[dict]:
+        """Low-rate records (trim iterations, notes) produced by the last step; logged as JSON."""
+        return []
+
+    # ----- state for rollback and checkpoints ---------------------------------------------
+    def get_state(self) -> bytes:
+        """The full internal state (every attribute but configuration) as bytes."""
+        state = {k: v for k, v in self.__dict__.items() if k not in self._not_state}
+        return pickle.dumps(state, protocol=pickle.HIGHEST_PROTOCOL)
+
+    def set_state(self, blob: bytes) -> None:
+        self.__dict__.update(pickle.loads(blob))
+
+    # ----- values -------------------------------------------------------------------------
+    def variable(self, name: str) -> Variable:
+        try:
+            return self._by_name[name]
+        except KeyError:
+            raise ComponentError(
+                f"component {self.name!r} has no variable {name!r}; it has: "
+                f"{', '.join(sorted(self._by_name))}") from None
+
+    def vars_of(self, causality: str) -> list[Variable]:
+        return [v for v in self.variables if v.causality == causality]
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        try:
+            return self.values[name]
+        except KeyError:
+            self.variable(name)
+            raise
+
+    def __setitem__(self, name: str, value) -> None:
+        var = self.variable(name)
+        arr = np.asarray(value, dtype=float)
+        if arr.shape != var.shape:
+            try:
+                arr = np.broadcast_to(arr, var.shape)
+            except ValueError:
+                raise ComponentError(
+                    f"{self.name}.{name}: value of shape {arr.shape} does not fit declared "
+                    f"shape {var.shape}") from None
+        self.values[name][...] = arr
+
+    def set_parameter(self, name: str, value) -> None:
+        if self.variable(name).causality != "parameter":
+            raise ComponentError(f"{self.name}.{name} is not a parameter")
+        self[name] = value
+
+    def copy_values(self) -> dict[str, np.ndarray]:
+        return copy.deepcopy(self.values)
+
+    def __repr__(self) -> str:
+        return f"<{type(self).__name__} {self.name!r}>"
