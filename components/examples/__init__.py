@@ -1,0 +1,1 @@
+"""Small, exactly solvable components: the demo scenario and the orchestrator's own tests."""
