@@ -1,0 +1,172 @@
+"""The ``cosim`` command line.
+
+    cosim run SCENARIO [-o LOG.mcap] [--steps N | --revs N] [--quiet] [--fmu]
+    cosim inspect LOG
+    cosim export LOG --channel NAME --format csv|npz [-o OUT]
+    cosim summary LOG [--json]
+    cosim types
+
+Component packages add sub-commands (entry point group ``rotorcosim.commands``). Errors a user
+can act on (a bad scenario, a failed run, an unreadable log) print one message, no traceback.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from importlib.metadata import entry_points
+from pathlib import Path
+
+import numpy as np
+
+from .schema import ScenarioError
+
+
+def _cmd_run(args) -> int:
+    from .api import RunError, find_scenario, run_scenario
+    from .summary import print_summary, summarize
+    from .log import read_log
+    src = find_scenario(args.scenario)
+    out = Path(args.output) if args.output else Path("out") / f"{Path(str(src)).stem}.mcap"
+    try:
+        run_scenario(src if isinstance(src, Path) else args.scenario, steps=args.steps,
+                     revolutions=args.revs, log_path=out, quiet=args.quiet, fmu=args.fmu)
+    except RunError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 1
+    except KeyboardInterrupt:
+        print(f"\ninterrupted: the log {out} is closed and holds every completed step",
+              file=sys.stderr)
+        return 130
+    if not args.quiet:
+        print(f"log written: {out}")
+        print_summary(summarize(read_log(out)))
+    return 0
+
+
+def _cmd_inspect(args) -> int:
+    from .log import read_log
+    log = read_log(args.log)
+    info = log.metadata.get("rotorcosim", {})
+    print(f"{log.path}: rotorcosim {info.get('version', '?')}, created {info.get('created_utc', '?')}"
+          f", scenario {info.get('scenario_path', '?')}")
+    if log.truncated:
+        print(f"WARNING: {log.truncation_note}")
+    print(f"{'channel':40s} {'samples':>8s} {'t0 [s]':>10s} {'t1 [s]':>10s}  fields")
+    for topic, ch in sorted(log.channels.items()):
+        t0 = f"{ch.t[0]:.6g}" if len(ch.t) else "-"
+        t1 = f"{ch.t[-1]:.6g}" if len(ch.t) else "-"
+        fields = ", ".join(f"{n}{list(ch.shapes[n]) if ch.shapes[n] else ''} [{ch.units[n]}]"
+                           for n in ch.fields)
+        print(f"{topic:40s} {len(ch.t):8d} {t0:>10s} {t1:>10s}  {fields}")
+    n_ev = len(log.events)
+    print(f"events: {n_ev}" + (f" (last: {json.dumps(log.events[-1])[:200]})" if n_ev else ""))
+    print(f"metadata: {', '.join(sorted(log.metadata))}; attachments: "
+          f"{', '.join(sorted(log.attachments)) or '(none)'}")
+    return 0
+
+
+def _cmd_export(args) -> int:
+    from .log import read_log
+    log = read_log(args.log)
+    ch = log.channel(args.channel)
+    stem = ch.topic.strip("/").replace("/", "_")
+    out = Path(args.output) if args.output else Path(f"{stem}.{args.format}")
+    if args.format == "npz":
+        np.savez(out, t_s=ch.t, step=ch.step, **{n: ch.values[n] for n in ch.fields})
+    else:
+        cols, data = ["t_s", "step"], [ch.t[:, None], ch.step[:, None].astype(float)]
+        for n in ch.fields:
+            flat = ch.values[n].reshape(len(ch.t), -1)
+            shape = ch.shapes[n]
+            if shape:
+                idx = np.ndindex(*shape)
+                cols += [f"{n}[{','.join(map(str, i))}]_{ch.units[n]}" for i in idx]
+            else:
+                cols.append(f"{n}_{ch.units[n]}")
+            data.append(flat)
+        np.savetxt(out, np.hstack(data), delimiter=",", header=",".join(cols), comments="",
+                   fmt="%.17g")
+    print(f"wrote {out} ({len(ch.t)} samples)")
+    return 0
+
+
+def _cmd_summary(args) -> int:
+    from .log import read_log
+    from .summary import print_summary, summarize
+    s = summarize(read_log(args.log))
+    if args.json:
+        print(json.dumps(s, indent=1))
+    else:
+        print_summary(s)
+    return 0
+
+
+def _cmd_types(args) -> int:
+    from .schema import describe
+    from .scenario import component_types
+    for name, ep in sorted(component_types().items()):
+        try:
+            cls = ep.load()
+        except Exception as exc:  # a registered but unavailable type: say so, go on
+            print(f"{name}: (cannot load: {exc})")
+            continue
+        print(f"{name}: {(cls.__doc__ or '').strip().splitlines()[0] if cls.__doc__ else ''}")
+        if args.verbose and getattr(cls, "params_schema", None):
+            print(describe(cls.params_schema, "    "))
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="cosim", description="rotorcosim: co-simulation of "
+                                "interacting rotors and their noise")
+    sub = p.add_subparsers(dest="command", required=True)
+    r = sub.add_parser("run", help="run a scenario and record it as MCAP")
+    r.add_argument("scenario", help="scenario TOML file or built-in name (e.g. demo)")
+    r.add_argument("-o", "--output", help="log file (default out/<scenario>.mcap)")
+    g = r.add_mutually_exclusive_group()
+    g.add_argument("--steps", type=int, help="number of communication steps")
+    g.add_argument("--revs", type=float, help="number of revolutions of the reference rotor")
+    r.add_argument("--quiet", action="store_true", help="no progress bar, no summary")
+    r.add_argument("--fmu", action="store_true", help="run every component as an FMU")
+    r.set_defaults(func=_cmd_run)
+    i = sub.add_parser("inspect", help="channels, counts, time span, metadata of a log")
+    i.add_argument("log")
+    i.set_defaults(func=_cmd_inspect)
+    e = sub.add_parser("export", help="one channel of a log to CSV or NumPy")
+    e.add_argument("log")
+    e.add_argument("--channel", required=True, help="topic, e.g. /mass/state")
+    e.add_argument("--format", choices=("csv", "npz"), default="csv")
+    e.add_argument("-o", "--output")
+    e.set_defaults(func=_cmd_export)
+    s = sub.add_parser("summary", help="last and mean values of declared summary outputs")
+    s.add_argument("log")
+    s.add_argument("--json", action="store_true")
+    s.set_defaults(func=_cmd_summary)
+    t = sub.add_parser("types", help="list the component types a scenario can use")
+    t.add_argument("-v", "--verbose", action="store_true", help="with their parameters")
+    t.set_defaults(func=_cmd_types)
+    for ep in entry_points(group="rotorcosim.commands"):
+        try:
+            ep.load()(sub)
+        except (ImportError, AttributeError):
+            continue  # a component package that is not installed or not yet written
+    return p
+
+
+def main(argv=None) -> int:
+    from .log import LogError
+    args = build_parser().parse_args(argv)
+    try:
+        return int(args.func(args) or 0)
+    except ScenarioError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    except (LogError, KeyError, FileNotFoundError) as exc:
+        msg = exc.args[0] if isinstance(exc, KeyError) and exc.args else exc
+        print(f"error: {msg}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,278 @@
+"""MCAP recording and reading of every signal of a run (DESIGN.md §7).
+
+Writing (:class:`LogWriter`):
+- one channel per component output group, topic ``/<component>/<group>``, protobuf messages
+  whose schema is generated from the variable declarations (:mod:`cosim.protobuf`); the unit,
+  shape and doc of every field are in the channel metadata (``unit.<var>``, ``shape.<var>``);
+- JSON channels for low-rate records: ``/events`` (notes, errors, interruptions) and
+  ``/<component>/events`` (e.g. trim iterations), with a jsonschema;
+- metadata ``rotorcosim`` (software version, platform, Python, start time) and ``scenario`` (the
+  scenario text), and the scenario as an attachment: a log is self-describing;
+- ``log_time`` is the simulation time in ns; zstd-compressed chunks, finished at least every
+  ``flush_interval_s`` of wall time so that a killed run loses at most that much.
+
+Reading (:func:`read_log`) works on complete files and on truncated ones (a run killed with
+SIGKILL): it streams the records and stops at the first incomplete one, keeping what came before.
+"""
+from __future__ import annotations
+
+import json
+import platform
+import sys
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+from mcap.stream_reader import StreamReader
+from mcap.records import Attachment, Channel, Message, Metadata, Schema
+from mcap.writer import CompressionType, Writer
+
+from . import protobuf
+
+EVENT_SCHEMA = json.dumps({"type": "object", "title": "rotorcosim event",
+                           "description": "a low-rate record: note, error, iteration, trim step"})
+
+
+class LogError(RuntimeError):
+    """The log cannot be written or read; the message says which file and why."""
+
+
+def _output_groups(component) -> dict[str, list]:
+    groups: dict[str, list] = {}
+    for v in component.variables:
+        if v.causality == "output":
+            groups.setdefault(v.group, []).append(v)
+    return groups
+
+
+class LogWriter:
+    """Records a :class:`~cosim.system.System` step by step; use as a context manager."""
+
+    def __init__(self, path, scenario_text: str | None = None, metadata: dict | None = None,
+                 chunk_size: int = 256 * 1024, flush_interval_s: float = 1.0):
+        self.path = Path(path)
+        try:
+            self.path.parent.mkdir(parents=True, exist_ok=True)
+            self._fp = open(self.path, "wb")
+        except OSError as exc:
+            raise LogError(f"cannot open log {self.path} for writing: {exc.strerror or exc}") from None
+        self._writer = Writer(self._fp, chunk_size=chunk_size, compression=CompressionType.ZSTD)
+        self._writer.start(profile="", library=f"rotorcosim/{_version()}")
+        self._channels: dict[tuple[str, str], tuple[int, list]] = {}
+        self._event_channels: dict[str, int] = {}
+        self._event_schema = self._writer.register_schema(
+            name="rotorcosim.Event", encoding="jsonschema", data=EVENT_SCHEMA.encode())
+        self._flush_interval = flush_interval_s
+        self._last_flush = time.monotonic()
+        self._last_t_ns = 0
+        self.closed = False
+        info = {"software": "rotorcosim", "version": _version(),
+                "python": sys.version.split()[0], "platform": platform.platform(),
+                "created_utc": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())}
+        info.update({k: str(v) for k, v in (metadata or {}).items()})
+        self._writer.add_metadata("rotorcosim", info)
+        if scenario_text is not None:
+            self._writer.add_metadata("scenario", {"text": scenario_text})
+            self._writer.add_attachment(create_time=time.time_ns(), log_time=0,
+                                        name="scenario.toml", media_type="application/toml",
+                                        data=scenario_text.encode())
+
+    # ----- channels -------------------------------------------------------------------------
+    def _register(self, component) -> None:
+        for group, vars_ in _output_groups(component).items():
+            key = (component.name, group)
+            if key in self._channels:
+                continue
+            names = [v.name for v in vars_]
+            schema_id = self._writer.register_schema(
+                name=f"{protobuf.PACKAGE}.{protobuf.message_name(component.name, group)}",
+                encoding="protobuf", data=protobuf.build_schema(component.name, group, names))
+            meta = {"component": component.name, "group": group,
+                    "component_type": type(component).__name__,
+                    "fields": json.dumps(names)}
+            for v in vars_:
+                meta[f"unit.{v.name}"] = v.unit
+                meta[f"shape.{v.name}"] = json.dumps(list(v.shape))
+                if v.doc:
+                    meta[f"doc.{v.name}"] = v.doc
+                if v.summary:
+                    meta[f"summary.{v.name}"] = "true"
+            cid = self._writer.register_channel(
+                topic=f"/{component.name}/{group}", message_encoding="protobuf",
+                schema_id=schema_id, metadata=meta)
+            self._channels[key] = (cid, names)
+
+    def record(self, step: int, t: float, system) -> None:
+        """Write every output group of every component at time ``t`` (step index ``step``)."""
+        t_ns = max(int(round(t * 1e9)), 0)
+        self._last_t_ns = t_ns
+        try:
+            for comp in system.components.values():
+                self._register(comp)
+                for group, vars_ in _output_groups(comp).items():
+                    cid, names = self._channels[(comp.name, group)]
+                    data = protobuf.encode(t, step, [comp.values[n] for n in names])
+                    self._writer.add_message(cid, log_time=t_ns, data=data, publish_time=t_ns,
+                                             sequence=step)
+            if time.monotonic() - self._last_flush > self._flush_interval:
+                self.flush()
+        except OSError as exc:
+            raise LogError(f"cannot write log {self.path} at step {step}: "
+                           f"{exc.strerror or exc}") from None
+
+    def event(self, source: str, record: dict, t: float | None = None) -> None:
+        topic = "/events" if source in ("master", "run") else f"/{source}/events"
+        cid = self._event_channels.get(topic)
+        if cid is None:
+            cid = self._writer.register_channel(topic=topic, message_encoding="json",
+                                                schema_id=self._event_schema,
+                                                metadata={"source": source})
+            self._event_channels[topic] = cid
+        t_ns = self._last_t_ns if t is None else int(round(t * 1e9))
+        body = dict(record)
+        body.setdefault("source", source)
+        self._writer.add_message(cid, log_time=t_ns, data=json.dumps(body, default=_jsonable).encode(),
+                                 publish_time=t_ns)
+
+    def flush(self) -> None:
+        self._writer.flush()
+        self._last_flush = time.monotonic()
+
+    def close(self) -> None:
+        """Finish the file (summary, footer). Safe to call twice."""
+        if self.closed:
+            return
+        self.closed = True
+        try:
+            self._writer.finish()
+        finally:
+            self._fp.close()
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+
+def _jsonable(o):
+    if isinstance(o, np.ndarray):
+        return o.tolist()
+    if isinstance(o, (np.floating, np.integer)):
+        return o.item()
+    return str(o)
+
+
+def _version() -> str:
+    from . import __version__
+    return __version__
+
+
+# ----- reading --------------------------------------------------------------------------
+@dataclass
+class ChannelData:
+    topic: str
+    component: str
+    group: str
+    fields: list[str]
+    units: dict[str, str]
+    shapes: dict[str, tuple]
+    metadata: dict[str, str]
+    t: np.ndarray = None            # [sample] seconds
+    step: np.ndarray = None         # [sample]
+    values: dict[str, np.ndarray] = field(default_factory=dict)   # name -> [sample, *shape]
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        try:
+            return self.values[name]
+        except KeyError:
+            raise KeyError(f"channel {self.topic} has no field {name!r}; fields: "
+                           f"{', '.join(self.fields)}") from None
+
+
+@dataclass
+class Log:
+    path: Path
+    channels: dict[str, ChannelData]
+    events: list[dict]
+    metadata: dict[str, dict]
+    attachments: dict[str, bytes]
+    truncated: bool = False
+    truncation_note: str = ""
+
+    @property
+    def scenario_text(self) -> str | None:
+        return self.metadata.get("scenario", {}).get("text")
+
+    def channel(self, topic: str) -> ChannelData:
+        key = topic if topic.startswith("/") else "/" + topic
+        if key not in self.channels:
+            raise KeyError(f"log {self.path} has no channel {topic!r}; channels: "
+                           f"{', '.join(sorted(self.channels))}")
+        return self.channels[key]
+
+
+def read_log(path) -> Log:
+    """Read a whole MCAP log into numpy arrays; tolerate a truncated (killed) file."""
+    path = Path(path)
+    if not path.exists():
+        raise LogError(f"log {path} does not exist")
+    raw: dict[int, list] = {}
+    channels: dict[int, Channel] = {}
+    json_msgs: list[tuple[int, int, bytes]] = []
+    metadata: dict[str, dict] = {}
+    attachments: dict[str, bytes] = {}
+    truncated, note = False, ""
+    with open(path, "rb") as fp:
+        reader = StreamReader(fp)
+        try:
+            for rec in reader.records:
+                if isinstance(rec, Channel):
+                    channels[rec.id] = rec
+                elif isinstance(rec, Message):
+                    ch = channels.get(rec.channel_id)
+                    if ch is not None and ch.message_encoding == "json":
+                        json_msgs.append((rec.log_time, rec.channel_id, rec.data))
+                    else:
+                        raw.setdefault(rec.channel_id, []).append(rec.data)
+                elif isinstance(rec, Metadata):
+                    metadata[rec.name] = dict(rec.metadata)
+                elif isinstance(rec, Attachment):
+                    attachments[rec.name] = bytes(rec.data)
+        except Exception as exc:  # an incomplete record at the end of a killed run's file
+            truncated = True
+            note = f"log {path} ends early ({type(exc).__name__}: {exc}); read what precedes it"
+    if not metadata and not channels:
+        raise LogError(f"{path} is not a readable rotorcosim MCAP log ({note or 'no records'})")
+    out: dict[str, ChannelData] = {}
+    for cid, ch in channels.items():
+        if ch.message_encoding != "protobuf":
+            continue
+        m = dict(ch.metadata)
+        names = json.loads(m.get("fields", "[]"))
+        shapes = {n: tuple(json.loads(m.get(f"shape.{n}", "[]"))) for n in names}
+        cd = ChannelData(ch.topic, m.get("component", ""), m.get("group", ""), names,
+                         {n: m.get(f"unit.{n}", "1") for n in names}, shapes, m)
+        msgs = raw.get(cid, [])
+        ts, steps = np.empty(len(msgs)), np.empty(len(msgs), dtype=np.int64)
+        cols = {n: [] for n in names}
+        for i, data in enumerate(msgs):
+            t, s, arrays = protobuf.decode(data, len(names))
+            ts[i], steps[i] = t, s
+            for n, a in zip(names, arrays):
+                cols[n].append(np.zeros(shapes[n]) if a is None else a.reshape(shapes[n]))
+        cd.t, cd.step = ts, steps
+        cd.values = {n: (np.stack(cols[n]) if cols[n] else np.empty((0,) + shapes[n]))
+                     for n in names}
+        out[ch.topic] = cd
+    events = []
+    for t_ns, cid, data in sorted(json_msgs, key=lambda x: x[0]):
+        try:
+            ev = json.loads(data)
+        except ValueError:
+            continue
+        ev.setdefault("t_s", t_ns * 1e-9)
+        ev.setdefault("topic", channels[cid].topic)
+        events.append(ev)
+    return Log(path, out, events, metadata, attachments, truncated, note)

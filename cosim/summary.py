@@ -1,0 +1,38 @@
+"""Per component, the last and mean values of its declared summary outputs (``cosim summary``)."""
+from __future__ import annotations
+
+import numpy as np
+
+
+def summarize(log) -> dict:
+    """{component: {variable: {"last": ..., "mean": ..., "unit": ...}}} from a read log.
+
+    The mean is over the recorded samples after the initial one (step 0); arrays are summarized
+    element-wise and returned as nested lists.
+    """
+    out: dict[str, dict] = {}
+    for topic, ch in sorted(log.channels.items()):
+        for name in ch.fields:
+            if ch.metadata.get(f"summary.{name}") != "true" or len(ch.t) == 0:
+                continue
+            vals = ch.values[name]
+            body = vals[1:] if len(vals) > 1 else vals
+            last, mean = vals[-1], body.mean(axis=0)
+            out.setdefault(ch.component, {})[name] = {
+                "last": last.tolist() if np.ndim(last) else float(last),
+                "mean": mean.tolist() if np.ndim(mean) else float(mean),
+                "unit": ch.units[name], "t_end_s": float(ch.t[-1])}
+    return out
+
+
+def print_summary(summary: dict) -> None:
+    for comp, vars_ in summary.items():
+        print(f"{comp}:")
+        for name, s in vars_.items():
+            last, mean = s["last"], s["mean"]
+            if isinstance(last, float):
+                print(f"  {name:24s} last {last:14.6g}   mean {mean:14.6g}  [{s['unit']}]")
+            else:
+                a = np.asarray(last)
+                print(f"  {name:24s} last shape {a.shape}, range {a.min():.6g} .. {a.max():.6g}"
+                      f"  [{s['unit']}]")
