@@ -1,0 +1,129 @@
+"""Prescribed vehicle motion (DESIGN.md §5.1): a wind-tunnel trim point or a straight path.
+
+Frames (DESIGN.md §4): G ground (x north, y west, z up), B body (x forward, y left, z up).
+The attitude is yaw ``heading`` about z_g then a nose-up pitch; no roll. The vehicle's velocity
+relative to the air, in B, follows from the aerodynamic angles (standard flight-mechanics
+definitions, e.g. Stevens & Lewis, *Aircraft Control and Simulation*, eq. 2.3-6, rewritten for
+FLU axes):
+
+    u = V cos(alpha) cos(beta),   v_left = -V sin(beta),   w_up = -V sin(alpha) cos(beta)
+
+alpha > 0: the free stream comes from below the body x axis (nose up); for a vertical shaft
+this is the disk angle of attack, so a propulsive, forward-tilted disk has alpha < 0.
+beta > 0: the vehicle slips to its right (the wind comes from the right).
+The pitch attitude that puts the flight path at angle gamma above the horizon, with no roll, is
+Theta = alpha + asin(sin(gamma)/cos(beta)) (from the z_g component of R_gb v_b = V sin(gamma)).
+
+wind_tunnel: the model is fixed in G (x_g constant, v_g = 0) and the air moves past it;
+straight:    the vehicle moves at constant velocity through still air (plus an optional wind).
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from cosim import Component, Variable
+from cosim.schema import Field, validate
+
+
+def _vec3(v):
+    return None if (isinstance(v, list) and len(v) == 3) else "must be an array of 3 numbers"
+
+
+def rotation_gb(heading: float, pitch: float) -> np.ndarray:
+    """R_gb (body -> ground) for a yaw ``heading`` about z_g (toward y_g, west) then a nose-up
+    ``pitch`` about -y_b (a right-handed rotation about +y_b, the left wing, is nose down)."""
+    ch, sh = math.cos(heading), math.sin(heading)
+    cp, sp = math.cos(pitch), math.sin(pitch)
+    rz = np.array([[ch, -sh, 0.0], [sh, ch, 0.0], [0.0, 0.0, 1.0]])
+    ry = np.array([[cp, 0.0, -sp], [0.0, 1.0, 0.0], [sp, 0.0, cp]])   # Ry(-pitch)
+    return rz @ ry
+
+
+def body_velocity(speed: float, alpha: float, beta: float) -> np.ndarray:
+    """Velocity of the vehicle relative to the air, in B (FLU)."""
+    return speed * np.array([math.cos(alpha) * math.cos(beta), -math.sin(beta),
+                             -math.sin(alpha) * math.cos(beta)])
+
+
+def pitch_for_path(alpha: float, beta: float, gamma: float) -> float:
+    s = math.sin(gamma) / math.cos(beta)
+    if abs(s) > 1.0:
+        raise ValueError(f"flight path angle {math.degrees(gamma):.3g} deg cannot be flown with "
+                         f"sideslip {math.degrees(beta):.3g} deg (|sin(gamma)/cos(beta)| > 1)")
+    return alpha + math.asin(s)
+
+
+class Flight(Component):
+    """Vehicle position, velocity, attitude and rates for a trim point or a straight path."""
+
+    params_schema = {
+        "mode": Field(str, default="wind_tunnel", choices=("wind_tunnel", "straight"),
+                      doc="wind_tunnel: fixed model, moving air; straight: constant-velocity path"),
+        "speed": Field(float, unit="m/s", default=0.0, minimum=0.0,
+                       doc="airspeed V (speed relative to the air)"),
+        "alpha_deg": Field(float, default=0.0, minimum=-90.0, maximum=90.0,
+                           doc="angle of attack of the body x axis, deg, positive nose up "
+                               "(= disk angle of attack for a vertical shaft)"),
+        "flight_path_deg": Field(float, default=0.0, minimum=-90.0, maximum=90.0,
+                                 doc="climb (+) / descent (-) angle of the velocity, deg"),
+        "sideslip_deg": Field(float, default=0.0, minimum=-89.0, maximum=89.0,
+                              doc="sideslip angle, deg, positive when slipping to the right"),
+        "heading_deg": Field(float, default=0.0,
+                             doc="yaw about z_g from north toward west, deg"),
+        "x0_g": Field(list, unit="m", items=float, default=[0.0, 0.0, 0.0], check=_vec3,
+                      doc="initial (wind tunnel: fixed) position in G"),
+        "wind_g": Field(list, unit="m/s", items=float, default=[0.0, 0.0, 0.0], check=_vec3,
+                        doc="steady wind in G (straight mode only)"),
+    }
+
+    def setup(self, params):
+        p = self.p = validate(params, self.params_schema, key=self.name)
+        if p["mode"] == "wind_tunnel" and any(p["wind_g"]):
+            from cosim.schema import ScenarioError
+            raise ScenarioError("wind_g is only used in mode 'straight'; in a wind tunnel the "
+                                "free stream is speed/alpha/sideslip", key=f"{self.name}.wind_g")
+        return [
+            Variable("x_g", "output", "m", (3,), "vehicle (body origin) position in G",
+                     group="state", summary=True),
+            Variable("v_g", "output", "m/s", (3,), "vehicle velocity in G", group="state"),
+            Variable("R_gb", "output", "1", (3, 3), "rotation body -> ground, v_g = R_gb v_b",
+                     group="state"),
+            Variable("omega_b", "output", "rad/s", (3,), "body angular rates in B",
+                     group="state"),
+            Variable("v_air_b", "output", "m/s", (3,),
+                     "velocity of the air relative to the vehicle, in B", group="state",
+                     summary=True),
+        ]
+
+    def initialize(self, t0):
+        p = self.p
+        alpha, beta = math.radians(p["alpha_deg"]), math.radians(p["sideslip_deg"])
+        gamma = math.radians(p["flight_path_deg"])
+        try:
+            pitch = pitch_for_path(alpha, beta, gamma)
+        except ValueError as exc:
+            from cosim.schema import ScenarioError
+            raise ScenarioError(str(exc), key=f"{self.name}.flight_path_deg") from None
+        self._R = rotation_gb(math.radians(p["heading_deg"]), pitch)
+        v_b = body_velocity(p["speed"], alpha, beta)
+        self._x0 = np.asarray(p["x0_g"], dtype=float)
+        self._t0 = t0
+        if p["mode"] == "wind_tunnel":
+            self._v_g = np.zeros(3)
+            self._v_air_b = -v_b
+        else:
+            self._v_g = self._R @ v_b + np.asarray(p["wind_g"], dtype=float)
+            self._v_air_b = -v_b
+        self["R_gb"] = self._R
+        self["v_g"] = self._v_g
+        self["omega_b"] = 0.0
+        self["v_air_b"] = self._v_air_b
+        self._write(t0)
+
+    def _write(self, t):
+        self["x_g"] = self._x0 + self._v_g * (t - self._t0)
+
+    def step(self, t, dt):
+        self._write(t + dt)
