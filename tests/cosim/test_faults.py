@@ -1,0 +1,42 @@
+"""A component that raises or emits NaN stops the run with everything named; the log survives."""
+import pytest
+
+from cosim.api import RunError, run_scenario
+from cosim.log import read_log
+
+SCENARIO = """
+[run]
+step_s = 0.01
+steps = 100
+[components.boom]
+type = "tests.cosim.faulty:Exploder"
+{extra}
+"""
+
+
+def test_component_raising_stops_the_run_naming_component_time_and_step(tmp_path):
+    log = tmp_path / "run.mcap"
+    with pytest.raises(RunError) as e:
+        run_scenario(SCENARIO.format(extra="fail_at = 8"), log_path=log)
+    msg = str(e.value)
+    assert "component 'boom' (Exploder) failed in step" in msg
+    assert "step 8" in msg and "t = 0.07 s" in msg and "the blade fell off" in msg
+    assert str(log) in msg
+    data = read_log(log)
+    assert not data.truncated
+    ch = data.channel("/boom/outputs")
+    assert list(ch.step) == list(range(8))            # initial values + steps 1..7, all kept
+    assert list(ch["count"]) == list(range(8))
+    assert data.events[-1]["status"] == "failed" and data.events[-1]["component"] == "boom"
+
+
+def test_nan_output_stops_the_run_naming_the_variable_and_element(tmp_path):
+    log = tmp_path / "run.mcap"
+    with pytest.raises(RunError) as e:
+        run_scenario(SCENARIO.format(extra="nan_at = 5"), log_path=log)
+    msg = str(e.value)
+    assert "non-finite value in output 'signal'[1]" in msg and "step 5" in msg
+    assert "'boom'" in msg
+    ch = read_log(log).channel("/boom/outputs")
+    assert list(ch.step) == [0, 1, 2, 3, 4]
+    assert ch["signal"][-1].tolist() == [4.0, pytest.approx(0.03)]
