@@ -164,7 +164,8 @@ def _line_of(text: str, key: str | None) -> int | None:
 
 
 def _located(exc: ScenarioError, path: str, text: str) -> ScenarioError:
-    return ScenarioError(exc.reason, path=path, key=exc.key, line=_line_of(text, exc.key))
+    return ScenarioError(exc.reason, path=path, key=exc.key,
+                         line=exc.line or _line_of(text, exc.key))
 
 
 def load_scenario(source, overrides: dict | None = None) -> Scenario:

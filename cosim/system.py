@@ -139,10 +139,12 @@ class System:
         seen = set()
         while stack:
             node, path = stack.pop()
-            for nxt in succ[node]:
-                if nxt == start:
+            if node != start and start in succ[node]:
+                return path + [start]
+            for nxt in reversed(succ[node]):  # first successor explored first
+                if nxt == start and node == start:
                     return path + [start]
-                if nxt not in seen:
+                if nxt not in seen and nxt != start:
                     seen.add(nxt)
                     stack.append((nxt, path + [nxt]))
         return [start, "...", start]

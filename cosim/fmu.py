@@ -1,0 +1,454 @@
+"""Any FMI 2.0 co-simulation FMU as a component, through FMPy (DESIGN.md §3).
+
+``FmuComponent(name, fmu="lag.fmu", parameters={"tau": 0.1})`` reads the FMU's
+modelDescription.xml and declares its variables:
+- scalars named ``name[i,j]`` (0- or 1-based, complete, row-major) are regrouped into one array
+  variable ``name`` of that shape, which is how our own FMUs (``fmus/``) flatten arrays;
+- FMI causality maps to ours: parameter -> parameter, input -> input, output -> output,
+  local and calculatedParameter -> local; the independent variable (time) is left out;
+- units come from the model description (``unit`` or the declared type's unit); a unit
+  :mod:`cosim.units` cannot read stops with an error unless ``units={"var": "..."}`` gives it;
+- names that are not identifiers (``a.b``, ``der(x)``) become identifiers by replacing every
+  other character with ``_``; parameters with such names (our FMUs' ``params.*``) are not
+  declared as variables but can be set with ``parameters={...}`` by their FMI name.
+Integer and Boolean variables are held as floats here and converted at the FMU boundary.
+
+Life cycle (FMI 2.0 §4.2.4): ``initialize(t0)`` instantiates, sets parameters, calls
+fmi2SetupExperiment, enters initialization mode, sets the inputs, exits it and reads the
+outputs; ``step(t, dt)`` sets inputs, calls fmi2DoStep, reads outputs; ``get_state`` serializes
+the FMU state (or keeps an in-memory FMU state when the FMU can get but not serialize it).
+"""
+from __future__ import annotations
+
+import ctypes
+import difflib
+import pickle
+import re
+import shutil
+import zipfile
+from collections import deque
+from pathlib import Path
+
+import numpy as np
+
+from .component import Component, ComponentError, Variable
+from .schema import Field
+from .units import UnitError, parse_unit
+
+_INDEXED = re.compile(r"^(.+)\[(\d+(?:,\d+)*)\]$")
+_CAUSALITY = {"parameter": "parameter", "input": "input", "output": "output", "local": "local",
+              "calculatedParameter": "local"}
+_STATUS = ["fmi2OK", "fmi2Warning", "fmi2Discard", "fmi2Error", "fmi2Fatal", "fmi2Pending"]
+_KINDS = ("Real", "Integer", "Boolean")     # held as float64 values; String is left out
+
+
+class FmuError(ComponentError):
+    """A problem with one FMU; the message names the FMU, the variable or call, and the cause."""
+
+
+def scalar_names(name: str, shape: tuple[int, ...]) -> list[str]:
+    """FMI scalar names of an array variable, row-major and 0-based: ``x[0,0], x[0,1], ...``."""
+    if not shape:
+        return [name]
+    return [f"{name}[{','.join(str(i) for i in idx)}]" for idx in np.ndindex(*shape)]
+
+
+def split_scalar_name(fmi_name: str) -> tuple[str, tuple[int, ...] | None]:
+    """``"x[1,2]"`` -> ``("x", (1, 2))``; ``"x"`` -> ``("x", None)``."""
+    m = _INDEXED.match(fmi_name)
+    if not m:
+        return fmi_name, None
+    return m.group(1), tuple(int(i) for i in m.group(2).split(","))
+
+
+def _identifier(fmi_name: str) -> str:
+    name = re.sub(r"\W", "_", fmi_name)
+    return "_" + name if name[:1].isdigit() else name
+
+
+def read_fmu(path) -> "fmpy.model_description.ModelDescription":
+    """Read and check an FMU: exists, is a zip with a modelDescription.xml, FMI 2.0,
+    co-simulation, and has a binary for this platform."""
+    import fmpy
+    from fmpy import read_model_description
+
+    path = Path(path)
+    label = f"FMU {str(path)!r}"
+    if not path.is_file():
+        raise FmuError(f"{label}: no such file")
+    if not zipfile.is_zipfile(path):
+        raise FmuError(f"{label}: not a zip archive, so not an FMU (corrupt or wrong file?)")
+    try:
+        md = read_model_description(str(path), validate=False)
+    except Exception as exc:
+        raise FmuError(f"{label}: cannot read modelDescription.xml: {exc}") from None
+    if md.fmiVersion != "2.0":
+        raise FmuError(f"{label}: FMI version {md.fmiVersion!r}; only FMI 2.0 is supported")
+    if md.coSimulation is None:
+        kind = "model exchange only" if md.modelExchange is not None else "no interface"
+        raise FmuError(f"{label}: it is {kind}; a co-simulation FMU (<CoSimulation>) is needed "
+                       f"because the master steps FMUs with fmi2DoStep")
+    platforms = fmpy.supported_platforms(str(path))
+    if fmpy.platform not in platforms:
+        binaries = [p for p in platforms if p != "c-code"] or ["none"]
+        hint = " (it ships C sources: compile it for this platform first)" if "c-code" in platforms else ""
+        raise FmuError(f"{label}: no binary for this platform {fmpy.platform!r}; it has binaries "
+                       f"for {', '.join(binaries)}{hint}")
+    return md
+
+
+class _Group:
+    """One of our variables and the FMI scalar variables behind it (row-major)."""
+
+    def __init__(self, name, fmi_base, causality, kind, unit, shape, scalars, doc):
+        self.name, self.fmi_base, self.causality, self.kind = name, fmi_base, causality, kind
+        self.unit, self.shape, self.scalars, self.doc = unit, shape, scalars, doc
+
+    @property
+    def vrs(self) -> list[int]:
+        return [sv.valueReference for sv in self.scalars]
+
+    def start(self):
+        values = []
+        for sv in self.scalars:
+            s = sv.start
+            values.append(0.0 if s is None else
+                          float(s in ("true", "1", True)) if self.kind == "Boolean" else float(s))
+        return np.array(values).reshape(self.shape) if self.shape else values[0]
+
+
+def _unit_of(sv, label, override):
+    unit = sv.unit or (sv.declaredType.unit if sv.declaredType is not None else None) or "1"
+    if sv.name in override:
+        unit = override[sv.name]
+    try:
+        parse_unit(unit)
+    except UnitError as exc:
+        raise FmuError(f"{label}: variable {sv.name!r} has unit {unit!r} which rotorcosim cannot "
+                       f"read ({exc}); give it as units = {{{sv.name!r} = \"...\"}}") from None
+    return unit
+
+
+def _group_scalars(md, label, units_override) -> list[_Group]:
+    """Regroup ``x[i,j]`` scalars into arrays; everything else stays a scalar."""
+    by_base: dict[str, list] = {}
+    for sv in md.modelVariables:
+        if sv.causality not in _CAUSALITY or sv.type not in _KINDS:
+            continue
+        base, index = split_scalar_name(sv.name)
+        by_base.setdefault(base if index is not None else sv.name, []).append((index, sv))
+    groups = []
+    for base, items in by_base.items():
+        arr = _as_array(base, items)
+        if arr is None:   # not a complete array: keep each scalar on its own
+            parts = [(sv.name, (), [sv]) for _, sv in items]
+        else:
+            parts = [(base, arr[0], arr[1])]
+        for fmi_name, shape, scalars in parts:
+            first = scalars[0]
+            causality = _CAUSALITY[first.causality]
+            kinds = {(sv.causality, sv.type) for sv in scalars}
+            units = {_unit_of(sv, label, units_override) for sv in scalars}
+            if len(kinds) > 1 or len(units) > 1:
+                raise FmuError(f"{label}: the elements of array {fmi_name!r} differ in causality, "
+                               f"type or unit ({sorted(kinds)}, {sorted(units)})")
+            groups.append(_Group(_identifier(fmi_name), fmi_name, causality, first.type,
+                                 units.pop(), shape, scalars, first.description or ""))
+    names = [g.name for g in groups]
+    dup = sorted({n for n in names if names.count(n) > 1})
+    if dup:
+        raise FmuError(f"{label}: FMI names {dup} become the same identifier; rename them")
+    return groups
+
+
+def _as_array(base, items):
+    """(shape, scalars row-major) if ``items`` are all elements of one array, else None."""
+    if any(index is None for index, _ in items) or len({len(i) for i, _ in items}) != 1:
+        return None
+    indices = np.array([index for index, _ in items])
+    for origin in (0, 1):
+        if indices.min() < origin:
+            continue
+        shape = tuple(int(n) for n in indices.max(axis=0) + 1 - origin)
+        if int(np.prod(shape)) != len(items):
+            continue
+        flat = np.ravel_multi_index(tuple((indices - origin).T), shape)
+        if len(set(flat.tolist())) != len(items):
+            continue
+        ordered = [None] * len(items)
+        for f, (_, sv) in zip(flat, items):
+            ordered[f] = sv
+        return shape, ordered
+    return None
+
+
+class _Buffers:
+    """Value references and a value buffer for one FMI type and direction, for one FMI call."""
+
+    def __init__(self, kind, groups):
+        from fmpy.fmi2 import fmi2Boolean, fmi2Integer, fmi2Real, fmi2ValueReference
+        self.kind = kind
+        self.layout = []
+        vrs = []
+        for g in groups:
+            self.layout.append((g.name, len(vrs), len(vrs) + len(g.scalars), g.shape))
+            vrs += g.vrs
+        self.n = len(vrs)
+        self.vr = (fmi2ValueReference * self.n)(*vrs)
+        ctype = {"Real": fmi2Real, "Integer": fmi2Integer, "Boolean": fmi2Boolean}[kind]
+        self.buf = (ctype * self.n)()
+        self.view = np.ctypeslib.as_array(self.buf) if self.n else np.zeros(0)
+
+    def pack(self, values):
+        for name, a, b, _ in self.layout:
+            v = values[name].reshape(-1)
+            self.view[a:b] = v if self.kind == "Real" else np.rint(v)
+
+    def unpack(self, values):
+        for name, a, b, shape in self.layout:
+            values[name][...] = self.view[a:b].reshape(shape).astype(float)
+
+
+class FmuComponent(Component):
+    """An FMI 2.0 co-simulation FMU (ours or anyone's) as a component."""
+
+    params_schema = {
+        "fmu": Field(str, doc="path to an FMI 2.0 co-simulation FMU (.fmu)"),
+        "parameters": Field(dict, default={}, doc="FMU parameter values by FMI name; an array "
+                                                  "name takes a (nested) list"),
+        "units": Field(dict, default={}, doc="unit for FMI variables whose unit is unreadable"),
+    }
+
+    def setup(self, params):
+        if "fmu" not in params:
+            raise FmuError(f"component {self.name!r}: FmuComponent needs fmu = \"path.fmu\"")
+        self.fmu_path = Path(params["fmu"]).resolve()
+        self.label = f"FMU {self.name!r} ({self.fmu_path})"
+        self.model_description = md = read_fmu(self.fmu_path)
+        self.label = f"FMU {self.name!r} ({self.fmu_path.name}, model {md.modelName!r})"
+        groups = _group_scalars(md, self.label, dict(params.get("units") or {}))
+        self._groups = {g.name: g for g in groups}
+        self._fmi_parameters = self._parameter_values(md, dict(params.get("parameters") or {}))
+        self._fmu = None
+        self._messages: deque = deque(maxlen=20)
+        self._saved_states: dict[int, object] = {}
+        declared = [g for g in groups if g.causality != "parameter" or g.fmi_base.isidentifier()]
+        self._declared = {g.name: g for g in declared}
+        by_causality = {c: [g for g in declared if g.causality == c] for c in ("input", "parameter")}
+        self._in = [_Buffers(k, [g for g in by_causality["input"] if g.kind == k]) for k in _KINDS]
+        self._par = [_Buffers(k, [g for g in by_causality["parameter"] if g.kind == k]) for k in _KINDS]
+        readable = [g for g in declared if g.causality in ("output", "local")]
+        self._out = [_Buffers(k, [g for g in readable if g.kind == k]) for k in _KINDS]
+        return [Variable(g.name, g.causality, g.unit, g.shape,
+                         doc=f"{g.doc} [FMI {g.fmi_base}]".strip(), start=g.start())
+                for g in declared]
+
+    def _parameter_values(self, md, given: dict) -> list[tuple]:
+        """[(model variable, value)] for the ``parameters`` table, expanded to scalars."""
+        by_name = {sv.name: sv for sv in md.modelVariables if sv.causality == "parameter"}
+        out = []
+        for key, value in given.items():
+            if key in by_name:
+                out.append((by_name[key], value))
+                continue
+            arr = np.asarray(value, dtype=object)
+            names = scalar_names(key, arr.shape)
+            missing = [n for n in names if n not in by_name]
+            if not arr.shape or missing:
+                close = difflib.get_close_matches(key, list(by_name), n=5)
+                raise FmuError(f"{self.label}: parameters has {key!r}, which is not a parameter of "
+                               f"this FMU{' (of that shape)' if arr.shape else ''}; its parameters "
+                               f"are: {', '.join(close or sorted(by_name)[:30]) or '(none)'}")
+            out += [(by_name[n], v) for n, v in zip(names, arr.reshape(-1))]
+        return out
+
+    def variable(self, name: str) -> Variable:
+        try:
+            return self._by_name[name]
+        except KeyError:
+            close = difflib.get_close_matches(name, list(self._by_name), n=5)
+            valid = close or [v.name for v in self.variables]
+            raise FmuError(f"{self.label} has no variable {name!r} in its modelDescription.xml; "
+                           f"{'did you mean' if close else 'it has'}: {', '.join(valid)}") from None
+
+    # ----- FMI calls ------------------------------------------------------------------------
+    def _log(self, env, instance, status, category, message):
+        text = message.decode("utf-8", "replace") if message else ""
+        self._messages.append(f"[{_STATUS[status] if 0 <= status < 6 else status}] {text}")
+
+    def _error(self, what: str, exc=None) -> FmuError:
+        status = getattr(exc, "status", None)
+        said = "; the FMU logged: " + " | ".join(self._messages) if self._messages else ""
+        code = f" returned {_STATUS[status]}" if status is not None and 0 <= status < 6 else (
+            f" failed: {exc}" if exc is not None else "")
+        return FmuError(f"{self.label}: {what}{code}{said}")
+
+    def _call(self, what: str, fn, *args):
+        from fmpy.fmi1 import FMICallException
+        try:
+            return fn(*args)
+        except FMICallException as exc:
+            raise self._error(what, exc) from None
+
+    def _open(self) -> None:
+        import fmpy
+        from fmpy import calloc, free
+        from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
+                               fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
+        md = self.model_description
+        self._unzip_dir = fmpy.extract(str(self.fmu_path))
+        try:
+            self._fmu = FMU2Slave(guid=md.guid, unzipDirectory=self._unzip_dir,
+                                  modelIdentifier=md.coSimulation.modelIdentifier,
+                                  instanceName=self.name)
+        except Exception as exc:
+            self._fmu = None
+            raise self._error("loading its shared library", exc) from None
+        cb = fmi2CallbackFunctions()
+        cb.logger = fmi2CallbackLoggerTYPE(self._log)
+        cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+        cb.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+        try:
+            from fmpy.logging import addLoggerProxy
+            addLoggerProxy(ctypes.byref(cb))   # formats the variadic log message
+        except Exception:
+            pass
+        self._callbacks = cb
+        try:
+            self._fmu.instantiate(callbacks=cb, loggingOn=False)
+        except Exception as exc:
+            self._fmu = None
+            raise self._error(f"fmi2Instantiate with GUID {md.guid} from its modelDescription.xml "
+                              f"returned NULL (wrong GUID, or a broken FMU?)", None) from None
+
+    def _set_parameters(self) -> None:
+        for sv, value in self._fmi_parameters:
+            setter = {"Real": self._fmu.setReal, "Integer": self._fmu.setInteger,
+                      "Boolean": self._fmu.setBoolean, "String": self._fmu.setString}.get(sv.type)
+            if setter is None:
+                raise FmuError(f"{self.label}: cannot set parameter {sv.name!r} of type {sv.type}")
+            conv = {"Real": float, "Integer": int, "Boolean": bool, "String": str}[sv.type]
+            self._call(f"setting parameter {sv.name!r} = {value!r}", setter,
+                       [sv.valueReference], [conv(value)])
+        self._write(self._par)
+
+    def _write(self, buffers) -> None:
+        fmu = self._fmu
+        for b, fn in zip(buffers, (fmu.fmi2SetReal, fmu.fmi2SetInteger, fmu.fmi2SetBoolean)):
+            if b.n:
+                b.pack(self.values)
+                self._call(f"fmi2Set{b.kind} of {[n for n, *_ in b.layout]}", fn,
+                           fmu.component, b.vr, b.n, b.buf)
+
+    def _read(self) -> None:
+        fmu = self._fmu
+        for b, fn in zip(self._out, (fmu.fmi2GetReal, fmu.fmi2GetInteger, fmu.fmi2GetBoolean)):
+            if b.n:
+                self._call(f"fmi2Get{b.kind}", fn, fmu.component, b.vr, b.n, b.buf)
+                b.unpack(self.values)
+
+    # ----- component interface --------------------------------------------------------------
+    def initialize(self, t0: float) -> None:
+        if self._fmu is None:
+            self._open()
+        self._set_parameters()
+        self._call("fmi2SetupExperiment", self._fmu.setupExperiment, None, float(t0))
+        self._call("fmi2EnterInitializationMode", self._fmu.enterInitializationMode)
+        self._write(self._in)
+        self._call("fmi2ExitInitializationMode", self._fmu.exitInitializationMode)
+        self._read()
+
+    def step(self, t: float, dt: float) -> None:
+        from fmpy.fmi2 import fmi2True
+        self._write(self._in)
+        self._call(f"fmi2DoStep(t = {t:.9g} s, h = {dt:.9g} s)", self._fmu.fmi2DoStep,
+                   self._fmu.component, t, dt, fmi2True)
+        self._read()
+
+    def terminate(self) -> None:
+        fmu, self._fmu = self._fmu, None
+        if fmu is not None:
+            for state in self._saved_states.values():
+                try:
+                    fmu.freeFMUstate(state)
+                except Exception:
+                    pass
+            self._saved_states.clear()
+            try:
+                fmu.terminate()
+            except Exception:
+                pass   # terminate must not hide the first error (the FMU may be in error state)
+            try:
+                fmu.freeInstance()
+            except Exception:
+                pass
+        if getattr(self, "_unzip_dir", None):
+            shutil.rmtree(self._unzip_dir, ignore_errors=True)
+            self._unzip_dir = None
+
+    # ----- state ----------------------------------------------------------------------------
+    def get_state(self) -> bytes:
+        cs = self.model_description.coSimulation
+        if not cs.canGetAndSetFMUstate:
+            raise FmuError(f"{self.label}: cannot save its state (canGetAndSetFMUstate is false in "
+                           f"its modelDescription.xml), so it cannot take part in fixed-point "
+                           f"iteration or checkpoints; run with iterations = 1")
+        if self._fmu is None:
+            raise FmuError(f"{self.label}: get_state before initialize")
+        state = self._call("fmi2GetFMUstate", self._fmu.getFMUstate)
+        if cs.canSerializeFMUstate:
+            blob = self._call("fmi2SerializeFMUstate", self._fmu.serializeFMUstate, state)
+            self._call("fmi2FreeFMUstate", self._fmu.freeFMUstate, state)
+            saved = {"serialized": blob}
+        else:   # valid in this process only, for this instance
+            token = len(self._saved_states) + 1
+            self._saved_states[token] = state
+            saved = {"token": token, "instance": id(self)}
+        return pickle.dumps({"fmu": saved, "values": self.copy_values()},
+                            protocol=pickle.HIGHEST_PROTOCOL)
+
+    def set_state(self, blob: bytes) -> None:
+        saved = pickle.loads(blob)
+        if self._fmu is None:
+            self.initialize(0.0)
+        fmu_state = saved["fmu"]
+        if "serialized" in fmu_state:
+            state = self._call("fmi2DeSerializeFMUstate", self._fmu.deSerializeFMUstate,
+                               fmu_state["serialized"])
+            self._call("fmi2SetFMUstate", self._fmu.setFMUstate, state)
+            self._call("fmi2FreeFMUstate", self._fmu.freeFMUstate, state)
+        else:
+            state = self._saved_states.get(fmu_state["token"])
+            if fmu_state["instance"] != id(self) or state is None:
+                raise FmuError(f"{self.label}: this saved state belongs to another instance; the "
+                               f"FMU cannot serialize its state (canSerializeFMUstate is false)")
+            self._call("fmi2SetFMUstate", self._fmu.setFMUstate, state)
+        for name, value in saved["values"].items():
+            self.values[name][...] = value
+
+
+def as_fmu_components(components, build_dir) -> dict[str, FmuComponent]:
+    """For each in-process component, build an FMU of the same type and parameters into
+    ``build_dir`` and return its :class:`FmuComponent` twin (same variable names, shapes, units
+    and current values), keyed by component name. FmuComponents are passed through unchanged."""
+    from fmus.build import build_fmu, type_name_of   # only here: cosim does not need fmus
+
+    comps = list(components.values()) if isinstance(components, dict) else list(components)
+    twins: dict[str, FmuComponent] = {}
+    for comp in comps:
+        if isinstance(comp, FmuComponent):
+            twins[comp.name] = comp
+            continue
+        path = build_fmu(type_name_of(type(comp)), comp.params, build_dir, name=comp.name,
+                         substeps=comp.substeps)
+        twin = FmuComponent(comp.name, fmu=str(path))
+        ours = [(v.name, v.causality, v.shape, v.unit) for v in comp.variables]
+        theirs = [(v.name, v.causality, v.shape, v.unit) for v in twin.variables]
+        if ours != theirs:
+            raise FmuError(f"{twin.label}: its variables differ from component {comp.name!r}'s: "
+                           f"{sorted(set(ours) ^ set(theirs))}")
+        for v in comp.variables:
+            if v.causality in ("input", "parameter"):
+                twin.values[v.name][...] = comp.values[v.name]
+        twins[comp.name] = twin
+    return twins
