@@ -40,3 +40,37 @@ def test_nan_output_stops_the_run_naming_the_variable_and_element(tmp_path):
     ch = read_log(log).channel("/boom/outputs")
     assert list(ch.step) == [0, 1, 2, 3, 4]
     assert ch["signal"][-1].tolist() == [4.0, pytest.approx(0.03)]
+
+
+def test_full_disk_is_a_clear_error_and_not_a_traceback(tmp_path):
+    # /dev/full accepts the open and fails every write with ENOSPC
+    with pytest.raises(RunError) as e:
+        run_scenario(SCENARIO.format(extra="").replace("steps = 100", "steps = 5000"),
+                     log_path="/dev/full")
+    assert "No space left on device" in str(e.value) and "/dev/full" in str(e.value)
+
+
+def test_ctrl_c_closes_the_log_with_every_completed_step(tmp_path):
+    import os, signal, subprocess, sys, time
+    from pathlib import Path
+    repo = Path(__file__).resolve().parents[2]
+    marker = tmp_path / "marker"
+    scen = tmp_path / "slow.toml"
+    scen.write_text(SCENARIO.format(extra=f'sleep_s = 0.01\nmarker = "{marker}"')
+                    .replace("steps = 100", "steps = 100000"))
+    log = tmp_path / "int.mcap"
+    proc = subprocess.Popen([sys.executable, "-m", "cosim.cli", "run", str(scen), "-o", str(log),
+                             "--quiet"], env=dict(os.environ, PYTHONPATH=str(repo)),
+                            stderr=subprocess.PIPE, text=True)
+    deadline = time.time() + 60
+    while not marker.exists() and time.time() < deadline:
+        time.sleep(0.05)
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130 and "Traceback" not in err and "interrupted" in err
+    data = read_log(log)
+    assert not data.truncated                      # finished properly: summary and footer
+    ch = data.channel("/boom/outputs")
+    assert len(ch.step) >= 50 and list(ch.step) == list(range(len(ch.step)))
+    assert data.events[-1]["status"] == "interrupted"
+    assert data.events[-1]["step"] == ch.step[-1]
