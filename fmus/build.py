@@ -1,0 +1,203 @@
+"""Build FMI 2.0 co-simulation FMUs of rotorcosim components (``cosim build-fmus``).
+
+One FMU wraps one component *instance*: its type (an entry point in ``rotorcosim.components``)
+and its structural parameters, which fix the array shapes in the model description, are stored in
+``resources/component.json``; the slave (``fmus/slave/rotorcosim_slave.py``) rebuilds the
+component from them inside the FMU. The FMU runs on the Python that loads it (pythonfmu), with
+rotorcosim importable there.
+"""
+from __future__ import annotations
+
+import json
+import os
+import tempfile
+import uuid
+import zipfile
+from importlib.metadata import entry_points
+from pathlib import Path
+
+import numpy as np
+
+from cosim.component import Component
+from cosim.fmu import scalar_names
+
+from .modeldescription import complete_model_description
+
+GROUP = "rotorcosim.components"
+SLAVE_SCRIPT = Path(__file__).parent / "slave" / "rotorcosim_slave.py"
+
+
+class BuildError(ValueError):
+    """An FMU that cannot be built; the message names the component and the cause."""
+
+
+def component_class(type_name: str) -> type[Component]:
+    eps = {ep.name: ep for ep in entry_points(group=GROUP)}
+    if type_name not in eps:
+        raise BuildError(f"no component type {type_name!r}; registered types: {', '.join(sorted(eps))}")
+    try:
+        return eps[type_name].load()
+    except Exception as exc:
+        raise BuildError(f"component type {type_name!r} ({eps[type_name].value}) cannot be "
+                         f"imported: {type(exc).__name__}: {exc}") from None
+
+
+def type_name_of(cls: type) -> str:
+    """The registered type name of a component class."""
+    target = f"{cls.__module__}:{cls.__qualname__}"
+    for ep in entry_points(group=GROUP):
+        if ep.value.replace(" ", "") == target:
+            return ep.name
+    raise BuildError(f"component class {target} is not registered in entry point group {GROUP!r}")
+
+
+def _jsonable(value, key):
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    if isinstance(value, (np.floating, np.integer, np.bool_)):
+        return value.item()
+    if isinstance(value, tuple):
+        return list(value)
+    raise BuildError(f"parameter {key!r} = {value!r} cannot be stored in an FMU (JSON)")
+
+
+def _starts(comp: Component) -> dict[str, float]:
+    """FMI variable name -> exact start value, for component variables and numeric parameters."""
+    starts = {}
+    for v in comp.variables:
+        for n, x in zip(scalar_names(v.name, v.shape), comp.values[v.name].reshape(-1)):
+            starts[n] = float(x)
+    for key, value in comp.params.items():
+        arr = np.asarray(value)
+        if arr.dtype.kind == "f":
+            for n, x in zip(scalar_names(f"params.{key}", arr.shape), arr.reshape(-1)):
+                starts[n] = float(x)
+    return starts
+
+
+def _units(comp: Component) -> dict[str, str]:
+    """FMI variable name -> unit, for component variables and unit-carrying parameters."""
+    units = {}
+    for v in comp.variables:
+        for n in scalar_names(v.name, v.shape):
+            units[n] = v.unit
+    for key, fld in (getattr(type(comp), "params_schema", None) or {}).items():
+        unit = getattr(fld, "unit", None)
+        if unit and key in comp.params:
+            shape = np.shape(comp.params[key])
+            for n in scalar_names(f"params.{key}", shape):
+                units[n] = unit
+    return units
+
+
+def build_fmu(type_name: str, params: dict, out_dir, name: str | None = None, *,
+              substeps: int = 1) -> Path:
+    """Build ``out_dir/<name>.fmu`` wrapping component type ``type_name`` with ``params``.
+
+    ``name`` (default: the type name) is the component name inside the FMU and the FMU's model
+    identifier. Returns the path of the FMU.
+    """
+    from pythonfmu import FmuBuilder
+
+    name = name or type_name
+    if not (name.isidentifier() and name.isascii()):
+        raise BuildError(f"FMU name {name!r} must be an ASCII identifier (it names the binary)")
+    cls = component_class(type_name)
+    try:
+        comp = cls(name, substeps=substeps, **params)
+    except Exception as exc:
+        raise BuildError(f"cannot build FMU {name!r}: component type {type_name!r} rejects its "
+                         f"parameters: {type(exc).__name__}: {exc}") from None
+    try:
+        params_text = json.dumps(params, default=lambda v: _jsonable(v, "?"))
+    except (TypeError, ValueError) as exc:
+        raise BuildError(f"cannot build FMU {name!r}: {exc}") from None
+    spec = {"format": 1, "type": type_name, "class": f"{cls.__module__}:{cls.__qualname__}",
+            "name": name, "substeps": int(substeps), "params": json.loads(params_text),
+            "guid": "{" + str(uuid.uuid4()) + "}", "model_identifier": name}
+
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    target = out_dir / f"{name}.fmu"
+    with tempfile.TemporaryDirectory(prefix="rotorcosim_fmu_") as tmp:
+        tmp = Path(tmp)
+        spec_file = tmp / "component.json"
+        spec_file.write_text(json.dumps(spec, indent=1))
+        raw = FmuBuilder.build_FMU(SLAVE_SCRIPT, dest=tmp / "raw.fmu", project_files=[spec_file],
+                                   canGetAndSetFMUstate=True, canSerializeFMUstate=True)
+        partial = out_dir / f".{name}.fmu.partial"
+        with zipfile.ZipFile(raw) as src, zipfile.ZipFile(partial, "w", zipfile.ZIP_DEFLATED) as dst:
+            for item in src.infolist():
+                data = src.read(item.filename)
+                if item.filename == "modelDescription.xml":
+                    data = complete_model_description(data, _units(comp), _starts(comp))
+                dst.writestr(item.filename, data)
+        os.replace(partial, target)
+    return target
+
+
+def _defaults(cls) -> dict | None:
+    """Parameters from the schema defaults, or None when a parameter is required."""
+    from cosim.schema import ScenarioError, validate
+    schema = getattr(cls, "params_schema", None)
+    if schema is None:
+        return {}
+    try:
+        return validate({}, schema)
+    except ScenarioError:
+        return None
+
+
+def build_fmus(out_dir, scenario=None) -> list[Path]:
+    """Build FMUs into ``out_dir``.
+
+    With a scenario (path or TOML text): one FMU per component of its system, named after the
+    component. Without: one FMU per registered type whose parameters all have defaults, named
+    after the type (types that need parameters are skipped: their shapes depend on them).
+    """
+    paths = []
+    if scenario is not None:
+        for comp in _scenario_components(scenario):
+            if type(comp).__name__ == "FmuComponent":
+                continue   # already an FMU
+            paths.append(build_fmu(type_name_of(type(comp)), comp.params, out_dir,
+                                   name=comp.name, substeps=comp.substeps))
+        return paths
+    for ep in sorted(entry_points(group=GROUP), key=lambda e: e.name):
+        try:
+            cls = ep.load()
+        except Exception:
+            continue   # a type whose package is not installed or not written yet
+        params = _defaults(cls)
+        if params is not None and ep.name.isidentifier():
+            paths.append(build_fmu(ep.name, params, out_dir))
+    return paths
+
+
+def _scenario_components(scenario) -> list[Component]:
+    try:
+        from cosim.scenario import load_scenario
+    except ImportError as exc:
+        raise BuildError(f"cannot read scenarios here: {exc}") from None
+    loaded = load_scenario(scenario)
+    system = getattr(loaded, "system", loaded)
+    return list(system.components.values())
+
+
+def cli_build_fmus(args) -> int:
+    """``cosim build-fmus [SCENARIO] [-o DIR]``: ``args.output`` (default ``fmus_out``) and
+    ``args.scenario`` (optional). Prints one line per FMU; returns the exit code."""
+    out_dir = Path(getattr(args, "output", None) or "fmus_out")
+    scenario = getattr(args, "scenario", None)
+    try:
+        paths = build_fmus(out_dir, scenario)
+    except (BuildError, ValueError) as exc:
+        print(f"cosim build-fmus: {exc}")
+        return 2
+    for p in paths:
+        print(p)
+    if not paths:
+        print(f"cosim build-fmus: nothing built (every registered type needs parameters; "
+              f"name a scenario)")
+        return 1
+    return 0

@@ -1,0 +1,239 @@
+"""The FMI 2.0 co-simulation slave inside every rotorcosim FMU (DESIGN.md §3).
+
+pythonfmu's binary loads this module from the FMU's ``resources/`` and instantiates the one class
+below. The FMU's ``resources/component.json`` says which component it wraps:
+
+    {"type": "mass", "class": "components.examples.oscillator:Mass", "name": "m",
+     "substeps": 1, "params": {"mass": 2.0}, "guid": "...", "model_identifier": "m"}
+
+FMI variables, in value-reference order:
+- ``params.<key>`` (``params.<key>[i,j]`` for arrays): the component's structural parameters,
+  ``causality="parameter"``, ``variability="fixed"``. Setting one before
+  ``fmi2ExitInitializationMode`` rebuilds the component with the new value (shapes must not change:
+  they are fixed by this model description).
+- every declared component variable, arrays flattened row-major to ``name[i,j,k]`` (0-based).
+
+``fmi2GetFMUstate`` captures the whole component (``Component.get_state``: every attribute, not only
+its variables) and its parameters; the serialized form is a pickle.
+
+Keep this file free of module-level work: pythonfmu re-executes it for every instance.
+"""
+import copy
+import importlib
+import json
+import pickle
+from pathlib import Path
+
+from pythonfmu import Fmi2Slave
+from pythonfmu.enums import Fmi2Causality, Fmi2Initial, Fmi2Variability
+from pythonfmu.variables import Boolean, Integer, Real, String
+
+SPEC_FILE = "component.json"
+
+
+def _flat_names(name, shape):
+    from cosim.fmu import scalar_names
+    return scalar_names(name, shape)
+
+
+def _list_shape(value):
+    """Shape of a rectangular nested list of numbers, or None."""
+    if isinstance(value, bool) or isinstance(value, (int, float)):
+        return ()
+    if not isinstance(value, list) or not value:
+        return None
+    shapes = {_list_shape(v) for v in value}
+    if len(shapes) != 1 or None in shapes:
+        return None
+    return (len(value),) + shapes.pop()
+
+
+def _get_nested(value, index):
+    for i in index:
+        value = value[i]
+    return value
+
+
+def _set_nested(value, index, item):
+    for i in index[:-1]:
+        value = value[i]
+    value[index[-1]] = item
+
+
+class RotorcosimSlave(Fmi2Slave):
+    """One rotorcosim component as an FMI 2.0 co-simulation slave."""
+
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        self.spec = json.loads((Path(self.resources) / SPEC_FILE).read_text())
+        self.modelName = self.spec["model_identifier"]
+        self.guid = self.spec.get("guid", self.guid)
+        self.description = (f"rotorcosim component {self.spec['name']!r} of type "
+                            f"{self.spec['type']!r} ({self.spec['class']})")
+        self.params = copy.deepcopy(self.spec["params"])
+        self.start_time = 0.0
+        self.params_changed = False
+        self.set_names = set()
+        self.refs = []           # value reference -> ("param", key, index, kind) | ("var", name, flat index)
+        self.component = self._make_component(self.params)
+        self._register_params()
+        self._register_component_variables()
+
+    # ----- construction ---------------------------------------------------------------------
+    def _make_component(self, params):
+        module_name, class_name = self.spec["class"].split(":")
+        cls = getattr(importlib.import_module(module_name), class_name)
+        return cls(self.spec["name"], substeps=int(self.spec.get("substeps", 1)), **params)
+
+    def _add(self, var, ref):
+        self.refs.append(ref)
+        self.register_variable(var, nested=False)
+
+    def _register_params(self):
+        for key, value in self.params.items():
+            if not str(key).isidentifier():
+                continue   # kept in component.json only; not an FMI name
+            shape = _list_shape(value)
+            if shape is None:
+                if isinstance(value, str):
+                    self._add(String(f"params.{key}", causality=Fmi2Causality.parameter,
+                                     variability=Fmi2Variability.fixed, initial=Fmi2Initial.exact,
+                                     description=f"structural parameter {key}",
+                                     getter=lambda k=key: self.params[k]),
+                              ("param", key, None, str))
+                continue
+            for index, fmi_name in zip(_ndindex(shape), _flat_names(f"params.{key}", shape)):
+                item = _get_nested(value, index)
+                kind = bool if isinstance(item, bool) else int if isinstance(item, int) else float
+                cls = {bool: Boolean, int: Integer, float: Real}[kind]
+                var = cls(fmi_name, causality=Fmi2Causality.parameter,
+                          variability=Fmi2Variability.fixed, initial=Fmi2Initial.exact,
+                          description=f"structural parameter {key}",
+                          getter=lambda k=key, i=index: _get_nested(self.params[k], i))
+                self._add(var, ("param", key, index, kind))
+
+    def _register_component_variables(self):
+        for v in self.component.variables:
+            shape_note = f" (element of shape {v.shape}, row-major)" if v.shape else ""
+            for flat, fmi_name in enumerate(_flat_names(v.name, v.shape)):
+                kw = dict(description=(v.doc or v.name) + shape_note,
+                          getter=lambda n=v.name, i=flat: self.component.values[n].flat[i])
+                if v.causality == "parameter":
+                    kw.update(causality=Fmi2Causality.parameter, variability=Fmi2Variability.tunable,
+                              initial=Fmi2Initial.exact)
+                elif v.causality == "input":
+                    kw.update(causality=Fmi2Causality.input, variability=Fmi2Variability.continuous)
+                else:   # "approx": the start is the value before initialization (FMI 2.0 §2.2.7)
+                    kw.update(causality=getattr(Fmi2Causality, v.causality),
+                              variability=Fmi2Variability.continuous, initial=Fmi2Initial.approx)
+                self._add(Real(fmi_name, **kw), ("var", v.name, flat))
+
+    # ----- values ---------------------------------------------------------------------------
+    def _get(self, vrs, kind):
+        out = []
+        for vr in vrs:
+            ref = self.refs[vr]
+            if ref[0] == "var":
+                out.append(float(self.component.values[ref[1]].flat[ref[2]]))
+            else:
+                value = self.params[ref[1]] if ref[2] is None else _get_nested(self.params[ref[1]], ref[2])
+                out.append(kind(value))
+        return out
+
+    def _set(self, vrs, values):
+        for vr, value in zip(vrs, values):
+            ref = self.refs[vr]
+            if ref[0] == "var":
+                self.component.values[ref[1]].flat[ref[2]] = value
+                self.set_names.add(ref[1])
+            else:
+                value = ref[3](value)
+                if not ref[2]:
+                    self.params[ref[1]] = value
+                else:
+                    _set_nested(self.params[ref[1]], ref[2], value)
+                self.params_changed = True
+
+    def get_real(self, vrs):
+        return self._get(vrs, float)
+
+    def get_integer(self, vrs):
+        return self._get(vrs, int)
+
+    def get_boolean(self, vrs):
+        return self._get(vrs, bool)
+
+    def get_string(self, vrs):
+        return self._get(vrs, str)
+
+    def set_real(self, vrs, values):
+        self._set(vrs, values)
+
+    def set_integer(self, vrs, values):
+        self._set(vrs, values)
+
+    def set_boolean(self, vrs, values):
+        self._set(vrs, values)
+
+    def set_string(self, vrs, values):
+        self._set(vrs, values)
+
+    # ----- FMI life cycle -------------------------------------------------------------------
+    def setup_experiment(self, start_time, stop_time=None, tolerance=None):
+        self.start_time = float(start_time)
+
+    def exit_initialization_mode(self):
+        if self.params_changed:
+            self._rebuild()
+        self.component.initialize(self.start_time)
+
+    def _rebuild(self):
+        old, new = self.component, self._make_component(self.params)
+        before = [(v.name, v.causality, v.shape) for v in old.variables]
+        after = [(v.name, v.causality, v.shape) for v in new.variables]
+        if before != after:
+            changed = sorted(set(before) ^ set(after))
+            raise ValueError(
+                f"FMU {self.modelName!r}: the new parameter values change the component's "
+                f"variables {changed}; this model description fixes them. Build a new FMU with "
+                f"these parameters (fmus.build.build_fmu or `cosim build-fmus`).")
+        for name in self.set_names:
+            new.values[name][...] = old.values[name]
+        self.component = new
+        self.params_changed = False
+
+    def do_step(self, current_time, step_size):
+        n = self.component.substeps
+        h = step_size / n
+        for k in range(n):
+            # same time expression as the in-process master (cosim/master.py), bit for bit
+            self.component.step(current_time + k * h, h)
+        return True
+
+    def terminate(self):
+        self.component.terminate()
+
+    # ----- FMU state ------------------------------------------------------------------------
+    def _get_fmu_state(self):
+        return {"component": self.component.get_state(), "params": copy.deepcopy(self.params),
+                "start_time": self.start_time}
+
+    def _set_fmu_state(self, state):
+        if state["params"] != self.params:
+            self.params = copy.deepcopy(state["params"])
+            self.component = self._make_component(self.params)
+        self.component.set_state(state["component"])
+        self.start_time = state["start_time"]
+
+    @staticmethod
+    def _fmu_state_to_bytes(state):
+        return pickle.dumps(state, protocol=pickle.HIGHEST_PROTOCOL)
+
+    @staticmethod
+    def _fmu_state_from_bytes(state):
+        return pickle.loads(state)
+
+
+def _ndindex(shape):
+    import numpy as np
+    return list(np.ndindex(*shape)) if shape else [()]
