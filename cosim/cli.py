@@ -4,6 +4,8 @@
     cosim inspect LOG
     cosim export LOG --channel NAME --format csv|npz [-o OUT]
     cosim summary LOG [--json]
+    cosim replay LOG [--replace COMPONENT ...] [--with PATCH.toml] -o NEW.mcap
+    cosim compare A.mcap B.mcap [--channel ...] [--rtol R] [--atol A]
     cosim types
 
 Component packages add sub-commands (entry point group ``rotorcosim.commands``). Errors a user
@@ -102,6 +104,46 @@ def _cmd_summary(args) -> int:
     return 0
 
 
+def _cmd_replay(args) -> int:
+    import warnings
+    from .api import RunError
+    from .replay import ReplayError, replay
+    out = Path(args.output)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        try:
+            _, n = replay(args.log, live=args.replace or (), patch_path=args.patch, out_path=out,
+                          quiet=args.quiet)
+        except (ReplayError, RunError) as exc:
+            print(f"error: {exc}", file=sys.stderr)
+            return 2
+    for w in caught:
+        print(f"warning: {w.message}", file=sys.stderr)
+    live = ", ".join(args.replace) if args.replace else "none (every component played back)"
+    print(f"replayed {n} steps of {args.log} (live: {live}) -> {out}")
+    return 0
+
+
+def _cmd_compare(args) -> int:
+    from .compare import compare_logs
+    diffs, problems = compare_logs(args.a, args.b, args.channel)
+    bad = 0
+    print(f"{'channel/field':48s} {'samples':>8s} {'max |A-B|':>12s} {'max rel':>10s} "
+          f"{'RMS':>12s} {'t of max [s]':>12s}")
+    for d in diffs:
+        over = d.max_abs > args.atol + args.rtol * d.scale
+        bad += over
+        print(f"{d.channel + '/' + d.field:48s} {d.samples:8d} {d.max_abs:12.4g} "
+              f"{d.max_rel:10.3g} {d.rms:12.4g} {d.t_of_max_s:12.6g}{'  EXCEEDS' if over else ''}")
+    for p in problems:
+        print(f"problem: {p}")
+    if bad or problems:
+        print(f"{bad} field(s) beyond atol={args.atol:g} + rtol={args.rtol:g} * max|A|, "
+              f"{len(problems)} problem(s)", file=sys.stderr)
+        return 1
+    return 0
+
+
 def _cmd_types(args) -> int:
     from .schema import describe
     from .scenario import component_types
@@ -143,6 +185,23 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("log")
     s.add_argument("--json", action="store_true")
     s.set_defaults(func=_cmd_summary)
+    rp = sub.add_parser("replay", help="re-run a log with some components live, the rest "
+                        "played back from the recording")
+    rp.add_argument("log")
+    rp.add_argument("--replace", nargs="+", metavar="COMPONENT",
+                    help="components to run live (e.g. acoustics); all others are played back")
+    rp.add_argument("--with", dest="patch", metavar="PATCH.toml",
+                    help="TOML merged into the recorded scenario (e.g. new observers)")
+    rp.add_argument("-o", "--output", required=True)
+    rp.add_argument("--quiet", action="store_true")
+    rp.set_defaults(func=_cmd_replay)
+    cp = sub.add_parser("compare", help="per-channel differences between two logs")
+    cp.add_argument("a")
+    cp.add_argument("b")
+    cp.add_argument("--channel", nargs="+", help="only these channels")
+    cp.add_argument("--rtol", type=float, default=0.0, help="relative tolerance (of max |A|)")
+    cp.add_argument("--atol", type=float, default=0.0, help="absolute tolerance")
+    cp.set_defaults(func=_cmd_compare)
     t = sub.add_parser("types", help="list the component types a scenario can use")
     t.add_argument("-v", "--verbose", action="store_true", help="with their parameters")
     t.set_defaults(func=_cmd_types)

@@ -276,3 +276,20 @@ def read_log(path) -> Log:
         ev.setdefault("topic", channels[cid].topic)
         events.append(ev)
     return Log(path, out, events, metadata, attachments, truncated, note)
+
+
+def to_xarray(log: Log):
+    """The log as an ``xarray.Dataset`` (needs xarray): one variable per ``<channel>/<field>``,
+    dimensions ``time_<channel>`` (seconds) and ``<field>_dim<i>``."""
+    try:
+        import xarray as xr
+    except ImportError:
+        raise LogError("to_xarray needs the xarray package: pip install xarray") from None
+    data = {}
+    for topic, ch in log.channels.items():
+        tdim = f"time{topic.replace('/', '_')}"
+        for f in ch.fields:
+            dims = [tdim] + [f"{f}_dim{i}" for i in range(len(ch.shapes[f]))]
+            data[f"{topic.strip('/')}/{f}"] = xr.DataArray(
+                ch.values[f], dims=dims, coords={tdim: ch.t}, attrs={"unit": ch.units[f]})
+    return xr.Dataset(data, attrs={"source": str(log.path)})

@@ -1,0 +1,59 @@
+"""Channel-by-channel differences between two logs (``cosim compare``)."""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .log import read_log
+
+
+@dataclass
+class FieldDiff:
+    channel: str
+    field: str
+    unit: str
+    samples: int
+    max_abs: float
+    rms: float
+    t_of_max_s: float
+    scale: float            # max |A|, for relative figures
+
+    @property
+    def max_rel(self) -> float:
+        return self.max_abs / self.scale if self.scale > 0 else (0.0 if self.max_abs == 0 else np.inf)
+
+
+def compare_logs(path_a, path_b, channels=None) -> tuple[list[FieldDiff], list[str]]:
+    """Differences per channel and field over the steps both logs hold; and problems found
+    (a channel or field in one log only, no common steps)."""
+    a, b = read_log(path_a), read_log(path_b)
+    wanted = channels or sorted(set(a.channels) | set(b.channels))
+    diffs, problems = [], []
+    for topic in wanted:
+        topic = topic if topic.startswith("/") else "/" + topic
+        if topic not in a.channels or topic not in b.channels:
+            where = path_b if topic in a.channels else path_a
+            problems.append(f"channel {topic} is missing from {where}")
+            continue
+        ca, cb = a.channels[topic], b.channels[topic]
+        common, ia, ib = np.intersect1d(ca.step, cb.step, return_indices=True)
+        if len(common) == 0:
+            problems.append(f"channel {topic}: no common steps")
+            continue
+        for f in ca.fields:
+            if f not in cb.fields:
+                problems.append(f"field {topic}.{f} is missing from {path_b}")
+                continue
+            xa = ca.values[f][ia].reshape(len(common), -1)
+            xb = cb.values[f][ib].reshape(len(common), -1)
+            d = np.abs(xa - xb)
+            per_sample = d.max(axis=1) if d.size else np.zeros(len(common))
+            k = int(np.argmax(per_sample))
+            diffs.append(FieldDiff(topic, f, ca.units[f], len(common), float(per_sample[k]),
+                                   float(np.sqrt(np.mean(d ** 2))) if d.size else 0.0,
+                                   float(ca.t[ia][k]), float(np.max(np.abs(xa), initial=0.0))))
+        for f in cb.fields:
+            if f not in ca.fields:
+                problems.append(f"field {topic}.{f} is missing from {path_a}")
+    return diffs, problems

@@ -1,0 +1,155 @@
+"""Replay a recorded run, with some components live and the rest played back (DESIGN.md §7).
+
+The system is rebuilt from the scenario stored in the log (optionally patched, e.g. with new
+observers). Every component not named in ``live`` becomes a :class:`Player` that writes, at each
+step, exactly the outputs the log recorded for it at that step; the named components run for
+real with those recorded signals as inputs. The main use is recomputing the noise for new
+observers from recorded blade kinematics and loads without re-running inflow, rotors and trim.
+"""
+from __future__ import annotations
+
+import tomllib
+import warnings
+from pathlib import Path
+
+import numpy as np
+
+from .component import Component
+from .log import Log, LogError, read_log
+from .scenario import load_scenario
+
+
+class ReplayError(RuntimeError):
+    """The log cannot be replayed as asked; the message names what does not match."""
+
+
+class Player(Component):
+    """Plays back one component's recorded outputs; declares the same variables."""
+
+    _not_state = Component._not_state + ("_recorded", "_template_vars")
+
+    def __init__(self, name: str, variables, recorded: dict[str, np.ndarray]):
+        self._template_vars = list(variables)
+        self._recorded = recorded              # output name -> [step, *shape]
+        super().__init__(name)
+        self._k = 0
+        self._play(0)
+
+    def setup(self, params):
+        return self._template_vars
+
+    def _play(self, k: int) -> None:
+        for name, series in self._recorded.items():
+            self.values[name][...] = series[k]
+
+    def step(self, t, dt):
+        self._k += 1
+        self._play(self._k)
+
+
+def complete_steps(log: Log, components) -> int:
+    """The last step index present in every recorded channel of these components."""
+    last = None
+    for ch in log.channels.values():
+        if ch.component in components and len(ch.step):
+            n = int(ch.step[-1])
+            last = n if last is None else min(last, n)
+    return 0 if last is None else last
+
+
+def _merge(base: dict, patch: dict) -> dict:
+    out = dict(base)
+    for k, v in patch.items():
+        out[k] = _merge(base[k], v) if isinstance(v, dict) and isinstance(base.get(k), dict) else v
+    return out
+
+
+def _dump_toml(d: dict, prefix: str = "") -> str:
+    """Minimal TOML writer for scenario dicts (tables, arrays of tables, scalars, arrays)."""
+    import json
+    scalars, tables, arrays = [], [], []
+    for k, v in d.items():
+        if isinstance(v, dict):
+            tables.append((k, v))
+        elif isinstance(v, list) and v and all(isinstance(x, dict) for x in v):
+            arrays.append((k, v))
+        else:
+            scalars.append(f"{k} = {json.dumps(v)}")
+    lines = scalars[:]
+    for k, v in tables:
+        name = f"{prefix}{k}"
+        lines += ["", f"[{name}]", _dump_toml(v, name + ".")]
+    for k, items in arrays:
+        name = f"{prefix}{k}"
+        for item in items:
+            lines += ["", f"[[{name}]]", _dump_toml(item, name + ".")]
+    return "\n".join(x for x in lines if x is not None)
+
+
+def replay(log_path, live=(), patch_path=None, out_path=None, quiet=True, steps=None):
+    """Re-run ``log_path`` with the components in ``live`` running and the rest played back.
+
+    Returns the System after the run. Raises :class:`ReplayError` naming missing or renamed
+    variables when the log does not match the current software's declarations.
+    """
+    from .api import run_scenario
+    log = read_log(log_path)
+    text = log.scenario_text
+    if text is None:
+        raise ReplayError(f"log {log_path} holds no scenario (metadata 'scenario'); it was not "
+                          f"written by `cosim run`")
+    if patch_path is not None:
+        try:
+            patch = tomllib.loads(Path(patch_path).read_text())
+        except (OSError, tomllib.TOMLDecodeError) as exc:
+            raise ReplayError(f"cannot read patch {patch_path}: {exc}") from None
+        text = _dump_toml(_merge(tomllib.loads(text), patch))
+    sc = load_scenario(text)
+    system = sc.system
+    unknown = [n for n in live if n not in system.components]
+    if unknown:
+        raise ReplayError(f"--replace names {unknown}, not components of this scenario; "
+                          f"components: {', '.join(system.components)}")
+    version = log.metadata.get("rotorcosim", {}).get("version", "?")
+    played = [n for n in system.components if n not in live]
+    for name in played:
+        system.components[name] = _player_for(system.components[name], log, version, log_path)
+    n_steps = complete_steps(log, played) if played else sc.n_steps
+    if log.truncated:
+        warnings.warn(f"log {log_path} is truncated (the run was killed); replaying up to its "
+                      f"last complete step, {n_steps}", stacklevel=2)
+    if steps is not None:
+        n_steps = min(n_steps, int(steps))
+    return run_scenario(None, scenario=sc, steps=n_steps, log_path=out_path, quiet=quiet), n_steps
+
+
+def _player_for(comp: Component, log: Log, version: str, log_path) -> Player:
+    declared = {v.name: v for v in comp.variables if v.causality == "output"}
+    recorded: dict[str, np.ndarray] = {}
+    logged_fields: dict[str, tuple] = {}
+    for ch in log.channels.values():
+        if ch.component == comp.name:
+            for f in ch.fields:
+                logged_fields[f] = (ch, ch.shapes[f])
+    missing = [n for n in declared if n not in logged_fields]
+    extra = [n for n in logged_fields if n not in declared]
+    if missing:
+        hint = f"; the log has instead: {', '.join(extra)} (renamed?)" if extra else ""
+        raise ReplayError(
+            f"log {log_path} (written by rotorcosim {version}) does not record output(s) "
+            f"{', '.join(missing)} that component {comp.name!r} ({type(comp).__name__}) declares "
+            f"now{hint}. Replay it with the software version that wrote it, or keep "
+            f"{comp.name!r} live with --replace {comp.name}")
+    for name, var in declared.items():
+        ch, shape = logged_fields[name]
+        if tuple(shape) != var.shape:
+            raise ReplayError(f"log {log_path}: {comp.name}.{name} was recorded with shape "
+                              f"{tuple(shape)} but is declared {var.shape} now")
+        if ch.units[name] != var.unit:
+            raise ReplayError(f"log {log_path}: {comp.name}.{name} was recorded in "
+                              f"{ch.units[name]!r} but is declared in {var.unit!r} now")
+        series = ch.values[name]
+        if not np.array_equal(ch.step, np.arange(len(ch.step))):
+            raise ReplayError(f"log {log_path}: channel {ch.topic} has gaps in its steps")
+        recorded[name] = series
+    return Player(comp.name, comp.variables, recorded)
