@@ -6,6 +6,7 @@
     cosim summary LOG [--json]
     cosim replay LOG [--replace COMPONENT ...] [--with PATCH.toml] -o NEW.mcap
     cosim compare A.mcap B.mcap [--channel ...] [--rtol R] [--atol A]
+    cosim sweep SCENARIO --set KEY=V1,V2 [--set ...] [--scheduler ADDRESS] -o DIR
     cosim types
 
 Component packages add sub-commands (entry point group ``rotorcosim.commands``). Errors a user
@@ -144,6 +145,24 @@ def _cmd_compare(args) -> int:
     return 0
 
 
+def _cmd_sweep(args) -> int:
+    from .sweep import SweepError, run_sweep
+    try:
+        rows = run_sweep(args.scenario, args.set, args.output, scheduler=args.scheduler,
+                         workers=args.workers, steps=args.steps, revolutions=args.revs,
+                         progress=not args.quiet)
+    except SweepError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    failed = [r for r in rows if r["status"] != "ok"]
+    for r in failed:
+        sets = ", ".join(f"{k[4:]}={v}" for k, v in r.items() if k.startswith("set:"))
+        print(f"job {r['job']} ({sets}) failed: {r['error']}", file=sys.stderr)
+    print(f"{len(rows) - len(failed)} of {len(rows)} jobs ok; table: "
+          f"{Path(args.output) / 'summary.csv'}")
+    return 1 if failed else 0
+
+
 def _cmd_types(args) -> int:
     from .schema import describe
     from .scenario import component_types
@@ -202,6 +221,19 @@ def build_parser() -> argparse.ArgumentParser:
     cp.add_argument("--rtol", type=float, default=0.0, help="relative tolerance (of max |A|)")
     cp.add_argument("--atol", type=float, default=0.0, help="absolute tolerance")
     cp.set_defaults(func=_cmd_compare)
+    sw = sub.add_parser("sweep", help="run the Cartesian product of parameter values on Dask")
+    sw.add_argument("scenario")
+    sw.add_argument("--set", action="append", required=True, metavar="KEY=V1,V2,...",
+                    help="dotted scenario key and its values (repeat for more keys)")
+    sw.add_argument("--scheduler", help="Dask scheduler address (tcp://host:8786), or 'serial'; "
+                    "default: a LocalCluster on this machine")
+    sw.add_argument("--workers", type=int, help="LocalCluster worker processes (default: cores)")
+    g2 = sw.add_mutually_exclusive_group()
+    g2.add_argument("--steps", type=int)
+    g2.add_argument("--revs", type=float)
+    sw.add_argument("-o", "--output", required=True, help="output folder")
+    sw.add_argument("--quiet", action="store_true")
+    sw.set_defaults(func=_cmd_sweep)
     t = sub.add_parser("types", help="list the component types a scenario can use")
     t.add_argument("-v", "--verbose", action="store_true", help="with their parameters")
     t.set_defaults(func=_cmd_types)
