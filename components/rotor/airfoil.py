@@ -260,12 +260,24 @@ def from_c81(path: str | Path, thickness: float = 0.12) -> Airfoil:
                    _resample(m_d, a_d, t_d))
 
 
+def linear_2pi() -> Airfoil:
+    """Verification section: c_l = 2 pi alpha (alpha wrapped to +-180 deg), c_d = 0, no
+    compressibility or stall; the airfoil of closed-form blade-element theory."""
+    aa, _ = np.meshgrid(ALPHA_GRID, MACH_GRID, indexing="ij")
+    return Airfoil("linear_2pi", 0.12, np.ascontiguousarray(2 * np.pi * aa), np.zeros(aa.shape))
+
+
+BUILTIN = ("naca0012", "naca0015", "linear_2pi")
+
+
 def load(name: str, base_dir: str | Path | None = None, thickness: float | None = None) -> Airfoil:
     """An airfoil by name (``naca0012``, ``naca0015``) or by C81 file path (relative to
     ``base_dir``, usually the scenario's folder)."""
     key = name.lower()
     if key in NACA:
         return builtin(key)
+    if key == "linear_2pi":
+        return linear_2pi()
     p = Path(name)
     if not p.is_absolute() and base_dir is not None:
         p = Path(base_dir) / p
@@ -273,7 +285,7 @@ def load(name: str, base_dir: str | Path | None = None, thickness: float | None 
         if not p.exists():
             raise ValueError(f"airfoil file {str(p)!r} does not exist")
         return from_c81(p, thickness if thickness is not None else 0.12)
-    raise ValueError(f"unknown airfoil {name!r}; valid: {', '.join(sorted(NACA))} or a path "
+    raise ValueError(f"unknown airfoil {name!r}; valid: {', '.join(BUILTIN)} or a path "
                      f"to a .c81 file")
 
 

@@ -1,0 +1,234 @@
+"""Blade-element rotor component (DESIGN.md §5.2; variables as docs/signals.md "rotor")."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from cosim import Component, Variable
+from cosim.schema import Field, ScenarioError, validate
+
+from .airfoil import BUILTIN
+from .model import RotorModel
+from .sensitivity import LOAD_ROWS, load_sensitivity
+
+
+def _vec3(v):
+    return None if (isinstance(v, list) and len(v) == 3) else "must be an array of 3 numbers"
+
+
+def _pairs(v):
+    if not isinstance(v, list) or not all(isinstance(row, list) and len(row) == 2 and
+                                          all(isinstance(x, (int, float)) for x in row)
+                                          for row in v):
+        return "must be a list of [r/R, value] pairs, e.g. [[0.2, 0.4], [1.0, 0.3]]"
+    return None
+
+
+def _unit_vector(v):
+    msg = _vec3(v)
+    if msg:
+        return msg
+    n = math.sqrt(sum(float(x) ** 2 for x in v))
+    if abs(n - 1.0) > 1e-6:
+        return f"must be a unit vector (length 1), got length {n:.6g}"
+    return None
+
+
+ROTOR_SCHEMA = {
+    "n_blades": Field(int, minimum=1, doc="number of blades"),
+    "radius": Field(float, unit="m", positive=True, doc="tip radius R"),
+    "root_cutout": Field(float, unit="m", default=0.0, minimum=0.0,
+                         doc="radius where the aerodynamic blade starts"),
+    "chord": Field(float, unit="m", default=0.0, minimum=0.0,
+                   doc="constant chord (or give chord_table)"),
+    "chord_table": Field(list, default=[], check=lambda v: _pairs(v) if v else None,
+                         doc="chord in m against r/R: [[r/R, c], ...]"),
+    "twist_deg": Field(float, default=0.0, doc="linear twist, deg per radius (tip minus hub)"),
+    "twist_ref": Field(float, default=0.75, minimum=0.0, maximum=1.0,
+                       doc="r/R where the linear twist is zero (theta0 is the pitch there)"),
+    "twist_table_deg": Field(list, default=[], check=lambda v: _pairs(v) if v else None,
+                             doc="extra twist in deg against r/R"),
+    "sweep_table_deg": Field(list, default=[], check=lambda v: _pairs(v) if v else None,
+                             doc="quarter-chord sweep (aft positive) in deg against r/R"),
+    "airfoil": Field(str, default="naca0012",
+                     doc=f"section name ({', '.join(BUILTIN)}) or a .c81 file path"),
+    "airfoils": Field(list, items=str, default=[], doc="airfoils by section (with airfoil_r)"),
+    "airfoil_r": Field(list, items=float, default=[],
+                       doc="r/R where each entry of airfoils starts, increasing from 0"),
+    "thickness_ratio": Field(float, default=0.0, minimum=0.0,
+                             doc="t/c for C81 sections (built-ins know theirs)"),
+    "n_elements": Field(int, default=20, minimum=1, doc="radial elements per blade"),
+    "spacing": Field(str, default="equal", choices=("equal", "cosine")),
+    "rotation": Field(int, default=1, choices=(1, -1),
+                      doc="+1 counter-clockwise seen from the thrust side, -1 clockwise"),
+    "phase_deg": Field(float, default=0.0, doc="azimuth of blade 0 at t = 0 (index angle)"),
+    "rpm": Field(float, default=0.0, minimum=0.0, doc="rotor speed (or tip_speed, tip_mach)"),
+    "tip_speed": Field(float, unit="m/s", default=0.0, minimum=0.0),
+    "tip_mach": Field(float, default=0.0, minimum=0.0, maximum=1.5),
+    "hub_b": Field(list, unit="m", items=float, default=[0.0, 0.0, 0.0], check=_vec3,
+                   doc="hub position in B"),
+    "shaft_b": Field(list, items=float, default=[0.0, 0.0, 1.0], check=_unit_vector,
+                     doc="unit shaft axis z_h in B, toward the thrust side"),
+    "flap": Field(str, default="none", choices=("none", "articulated", "hingeless")),
+    "hinge_offset": Field(float, unit="m", default=0.0, minimum=0.0),
+    "flap_spring": Field(float, unit="N m/rad", default=0.0, minimum=0.0,
+                         doc="flap hinge spring (articulated)"),
+    "flap_frequency": Field(float, default=1.1, minimum=1.0,
+                            doc="rotating flap frequency, per rev (hingeless)"),
+    "lock_number": Field(float, default=8.0, positive=True, doc="gamma = rho 2pi c R^4 / I_b"),
+    "flap_inertia": Field(float, unit="kg m^2", default=0.0, minimum=0.0,
+                          doc="flap inertia I_b (overrides lock_number when > 0)"),
+    "theta0_deg": Field(float, default=0.0, doc="collective (start value of input theta0)"),
+    "theta1c_deg": Field(float, default=0.0, doc="lateral cyclic (cos psi)"),
+    "theta1s_deg": Field(float, default=0.0, doc="longitudinal cyclic (sin psi)"),
+    "density_kg_m3": Field(float, unit="kg m^-3", default=1.225, positive=True),
+    "speed_of_sound_m_s": Field(float, unit="m/s", default=340.3, positive=True),
+    "base_dir": Field(str, default="", doc="folder for relative airfoil file paths"),
+    "sensitivity": Field(bool, default=True,
+                         doc="compute load_sensitivity at initialize (trim's initial Jacobian)"),
+}
+
+
+def check_geometry(p: dict, key: str) -> None:
+    """Geometry that makes no sense, as a ScenarioError naming the key (before any step)."""
+    if p["root_cutout"] >= p["radius"]:
+        raise ScenarioError(f"root_cutout {p['root_cutout']} m is not inside the tip radius "
+                            f"{p['radius']} m", key=f"{key}.root_cutout")
+    if p["hinge_offset"] >= p["radius"]:
+        raise ScenarioError("hinge_offset must be less than the radius", key=f"{key}.hinge_offset")
+    if not p["chord_table"] and p["chord"] <= 0:
+        raise ScenarioError("chord must be positive (or give chord_table)", key=f"{key}.chord")
+    if p["chord_table"] and any(c <= 0 for _, c in p["chord_table"]):
+        raise ScenarioError("every chord in chord_table must be positive", key=f"{key}.chord_table")
+    if p["airfoil_r"] and (p["airfoil_r"][0] != 0.0 or
+                           any(b <= a for a, b in zip(p["airfoil_r"], p["airfoil_r"][1:]))):
+        raise ScenarioError("airfoil_r must start at 0 and increase", key=f"{key}.airfoil_r")
+    if len([k for k in ("rpm", "tip_speed", "tip_mach") if p[k]]) != 1:
+        raise ScenarioError("give exactly one positive rotor speed: rpm, tip_speed or tip_mach",
+                            key=f"{key}.rpm")
+
+
+class Rotor(Component):
+    """Blade-element rotor with rigid flapping blades; one per rotor."""
+
+    params_schema = ROTOR_SCHEMA
+    # the model holds geometry, tables and scratch buffers, rebuilt from params: not state
+    _not_state = Component._not_state + ("model", "p")
+
+    def setup(self, params):
+        p = self.p = validate(params, self.params_schema, key=self.name)
+        check_geometry(p, self.name)
+        try:
+            self.model = RotorModel(p, p["base_dir"] or None)
+        except ValueError as exc:
+            raise ScenarioError(str(exc), key=self.name) from None
+        nb, ne = p["n_blades"], p["n_elements"]
+        E, E3 = (nb, ne), (nb, ne, 3)
+        out = "output"
+        return [
+            Variable("v_induced_b", "input", "m/s", E3, "induced velocity at the elements "
+                     "[blade, element, xyz], summed over inflows"),
+            Variable("v_air_b", "input", "m/s", (3,), "air velocity relative to the vehicle"),
+            Variable("omega_b", "input", "rad/s", (3,), "body angular rates"),
+            Variable("theta0", "input", "rad", (), "collective",
+                     start=math.radians(p["theta0_deg"])),
+            Variable("theta1c", "input", "rad", (), "lateral cyclic (cos psi)",
+                     start=math.radians(p["theta1c_deg"])),
+            Variable("theta1s", "input", "rad", (), "longitudinal cyclic (sin psi)",
+                     start=math.radians(p["theta1s_deg"])),
+            Variable("x_elem_b", out, "m", E3, "element positions (quarter chord) rel. body "
+                     "origin [blade, element, xyz]", group="kinematics"),
+            Variable("v_elem_b", out, "m/s", E3, "element velocity rel. body", group="kinematics"),
+            Variable("a_elem_b", out, "m/s^2", E3, "element acceleration rel. body",
+                     group="kinematics"),
+            Variable("f_fluid_b", out, "N/m", E3, "force per span on the fluid", group="loads"),
+            Variable("lift_span", out, "N/m", E, "section force per span along +z_h on the "
+                     "blade [blade, element]", group="loads"),
+            Variable("drag_span", out, "N/m", E, "in-plane force per span opposing rotation",
+                     group="loads"),
+            Variable("alpha_elem", out, "rad", E, "section angle of attack", group="loads"),
+            Variable("mach_elem", out, "1", E, "section Mach number", group="loads"),
+            Variable("theta_elem", out, "rad", E, "section pitch", group="kinematics"),
+            Variable("r_elem", out, "m", (ne,), "element radii", group="geometry",
+                     start=self.model.r),
+            Variable("dr_elem", out, "m", (ne,), "element widths", group="geometry",
+                     start=self.model.dr),
+            Variable("chord_elem", out, "m", (ne,), "element chords", group="geometry",
+                     start=self.model.chord),
+            Variable("area_elem", out, "m^2", (ne,), "section area", group="geometry",
+                     start=self.model.area),
+            Variable("azimuth", out, "rad", (nb,), "blade azimuths from x_h", group="motion"),
+            Variable("beta", out, "rad", (nb,), "flap angles", group="motion", summary=True),
+            Variable("beta_dot", out, "rad/s", (nb,), "flap rates", group="motion"),
+            Variable("omega", out, "rad/s", (), "rotor speed", group="geometry",
+                     start=self.model.omega),
+            Variable("x_hub_b", out, "m", (3,), "hub position", group="geometry",
+                     start=self.model.x_hub),
+            Variable("R_bh", out, "1", (3, 3), "rotation hub -> body", group="geometry",
+                     start=self.model.R_bh),
+            Variable("v_air_hub_b", out, "m/s", (3,), "air velocity relative to the hub",
+                     group="hub"),
+            Variable("force_hub_b", out, "N", (3,), "hub force on the vehicle", group="hub"),
+            Variable("moment_hub_b", out, "N m", (3,), "hub moment on the vehicle about the hub",
+                     group="hub"),
+            Variable("thrust", out, "N", (), "aerodynamic thrust along z_h", group="hub",
+                     summary=True),
+            Variable("torque", out, "N m", (), "shaft torque", group="hub", summary=True),
+            Variable("power", out, "W", (), "shaft power", group="hub", summary=True),
+            Variable("load_sensitivity", out, "1", (len(LOAD_ROWS), 3),
+                     "d[" + ", ".join(LOAD_ROWS) + "]/d[theta0, theta1c, theta1s] per rad "
+                     "(SI) from blade-element + momentum theory at the start controls",
+                     group="geometry"),
+        ]
+
+    # -------------------------------------------------------------------------------------
+    def _controls(self):
+        return (float(self["theta0"]), float(self["theta1c"]), float(self["theta1s"]))
+
+    def _air(self):
+        v_air, om = self["v_air_b"], self["omega_b"]
+        return np.array(v_air, dtype=float), np.array(om, dtype=float)
+
+    def _publish(self, t, ddbeta):
+        m = self.model
+        self["x_elem_b"] = m.x
+        self["v_elem_b"] = m.v
+        self["a_elem_b"] = m.a
+        self["f_fluid_b"] = -m.f
+        self["lift_span"] = m.lift
+        self["drag_span"] = m.drag
+        self["alpha_elem"] = m.alpha
+        self["mach_elem"] = m.mach
+        psi = m.azimuth(t)
+        self["theta_elem"] = m.pitch(psi, self._controls())
+        self["azimuth"] = np.mod(psi, 2 * math.pi)
+        self["beta"] = self._beta
+        self["beta_dot"] = self._dbeta
+        v_air, om = self._air()
+        self["v_air_hub_b"] = v_air - np.cross(om, m.x_hub)
+        force, moment, thrust, torque = m.hub_loads(self._beta)
+        self["force_hub_b"] = force
+        self["moment_hub_b"] = moment
+        self["thrust"] = thrust
+        self["torque"] = torque
+        self["power"] = torque * m.omega
+
+    def initialize(self, t0):
+        nb = self.p["n_blades"]
+        self._beta, self._dbeta = np.zeros(nb), np.zeros(nb)
+        v_air, om = self._air()
+        if self.p["sensitivity"]:
+            self["load_sensitivity"] = load_sensitivity(self.model, self._controls(), v_air)
+        dd = self.model.outputs(t0, self._beta, self._dbeta, self._controls(), v_air, om,
+                                np.array(self["v_induced_b"]))
+        self._publish(t0, dd)
+
+    def step(self, t, dt):
+        v_air, om = self._air()
+        v_ind = np.array(self["v_induced_b"])
+        ctrl = self._controls()
+        self._beta, self._dbeta = self.model.advance(t, dt, self._beta, self._dbeta, ctrl,
+                                                     v_air, om, v_ind)
+        dd = self.model.outputs(t + dt, self._beta, self._dbeta, ctrl, v_air, om, v_ind)
+        self._publish(t + dt, dd)

@@ -1,0 +1,184 @@
+"""The blade-element rotor as a plain object: geometry, blade motion in time, hub loads.
+
+The component (component.py) wraps one of these; the trim's initial Jacobian (sensitivity.py)
+drives another copy on its own. All quantities SI, angles in radians.
+
+Blade flap (rigid blade, hinge at offset e, spring k_beta; Johnson, *Rotorcraft
+Aeromechanics*, §5.3 and eq. 5.31 for the offset-hinge centrifugal stiffness):
+
+    I_b beta'' = M_aero - k_beta beta - Omega^2 sin(beta) (I_b cos(beta) + e S_b)
+
+with the blade mass lumped on the elements, m' uniform per span, I_b = sum m' (r - e)^2 dr,
+S_b = sum m' (r - e) dr, and I_b from the Lock number, gamma = rho a c R^4 / I_b with a = 2 pi
+(Johnson eq. 5.23). The hingeless-equivalent spring follows from the rotating flap frequency
+nu_b: k_beta = I_b Omega^2 (nu_b^2 - 1 - e S_b / I_b) (Johnson eq. 5.32). The equation is
+integrated with classical RK4, the induced velocity held over the step.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from . import airfoil as af
+from .geometry import hub_frame, stations, sweep_offset, table_at
+from .kernel import blade_elements
+
+
+class RotorModel:
+    def __init__(self, p: dict, base_dir=None):
+        self.p = p
+        R = p["radius"]
+        self.nb, self.ne = p["n_blades"], p["n_elements"]
+        self.R, self.e = R, p["hinge_offset"]
+        self.r, self.dr = stations(p["root_cutout"], R, self.ne, p["spacing"])
+        x = self.r / R
+        if p["chord_table"]:
+            self.chord = table_at(p["chord_table"], x, "chord_table")
+        else:
+            self.chord = np.full(self.ne, p["chord"])
+        if np.any(self.chord <= 0):
+            raise ValueError("chord must be positive at every element (check chord/chord_table)")
+        twist = math.radians(p["twist_deg"]) * (x - p["twist_ref"])
+        if p["twist_table_deg"]:
+            twist = twist + np.radians(table_at(p["twist_table_deg"], x, "twist_table_deg"))
+        self.twist = twist
+        self.dsw = sweep_offset(self.r, R, p["sweep_table_deg"])
+        names = p["airfoils"] or [p["airfoil"]]
+        starts = p["airfoil_r"] or [0.0]
+        if len(starts) != len(names):
+            raise ValueError(f"airfoil_r has {len(starts)} entries but airfoils has {len(names)}")
+        foils = [af.load(n, base_dir, p["thickness_ratio"] or None) for n in names]
+        self.af_idx = np.searchsorted(np.asarray(starts), x, side="right") - 1
+        self.af_idx = np.clip(self.af_idx, 0, len(foils) - 1).astype(np.int64)
+        self.cl_tab = np.ascontiguousarray(np.stack([f.cl for f in foils]))
+        self.cd_tab = np.ascontiguousarray(np.stack([f.cd for f in foils]))
+        tc = np.array([foils[k].thickness for k in self.af_idx])
+        self.area = af.NACA4_AREA_FACTOR * tc * self.chord ** 2
+        self.s = float(p["rotation"])
+        self.R_bh = hub_frame(p["shaft_b"])
+        self.z_h = self.R_bh[:, 2].copy()
+        self.x_hub = np.asarray(p["hub_b"], dtype=float)
+        self.rho, self.c = p["density_kg_m3"], p["speed_of_sound_m_s"]
+        self.omega = self._speed(p)
+        self.psi0 = math.radians(p["phase_deg"]) + 2 * math.pi * np.arange(self.nb) / self.nb
+        # blade inertia from the Lock number with a = 2 pi and the mean chord
+        c_ref = float(np.sum(self.chord * self.dr) / np.sum(self.dr))
+        self.I_b = p["flap_inertia"] or self.rho * 2 * math.pi * c_ref * R ** 4 / p["lock_number"]
+        le = self.r - self.e
+        self.m_span = self.I_b / float(np.sum(le ** 2 * self.dr))
+        self.S_b = self.m_span * float(np.sum(le * self.dr))
+        self.flap = p["flap"]
+        if self.flap == "hingeless":
+            nu = p["flap_frequency"]
+            self.k_b = self.I_b * self.omega ** 2 * (nu ** 2 - 1 - self.e * self.S_b / self.I_b)
+            if self.k_b < 0:
+                raise ValueError(f"flap_frequency {nu} /rev is below the articulated value "
+                                 f"{math.sqrt(1 + self.e * self.S_b / self.I_b):.4f} /rev "
+                                 f"for this hinge offset")
+        else:
+            self.k_b = p["flap_spring"]
+        self._buffers()
+
+    @staticmethod
+    def _speed(p) -> float:
+        given = [(k, p[k]) for k in ("rpm", "tip_speed", "tip_mach") if p[k]]
+        if len(given) != 1:
+            raise ValueError("give exactly one of rpm, tip_speed, tip_mach (found "
+                             f"{', '.join(k for k, _ in given) or 'none'})")
+        k, v = given[0]
+        tip = {"rpm": v * 2 * math.pi / 60 * p["radius"], "tip_speed": v,
+               "tip_mach": v * p["speed_of_sound_m_s"]}[k]
+        return tip / p["radius"]
+
+    def _buffers(self):
+        nb, ne = self.nb, self.ne
+        self.x = np.zeros((nb, ne, 3))
+        self.v = np.zeros((nb, ne, 3))
+        self.a = np.zeros((nb, ne, 3))
+        self.f = np.zeros((nb, ne, 3))
+        self.lift = np.zeros((nb, ne))
+        self.drag = np.zeros((nb, ne))
+        self.alpha = np.zeros((nb, ne))
+        self.mach = np.zeros((nb, ne))
+        self.m_flap = np.zeros(nb)
+
+    # ----- kinematics and loads -------------------------------------------------------------
+    def azimuth(self, t: float) -> np.ndarray:
+        return self.omega * t + self.psi0
+
+    def pitch(self, psi: np.ndarray, controls) -> np.ndarray:
+        """theta[blade, element] = theta0 + twist + theta1c cos psi + theta1s sin psi."""
+        th0, th1c, th1s = controls
+        cyc = th0 + th1c * np.cos(psi) + th1s * np.sin(psi)
+        return cyc[:, None] + self.twist[None, :]
+
+    def evaluate(self, t, beta, dbeta, ddbeta, controls, v_air_b, omega_b, v_ind):
+        psi = self._psi_last = self.azimuth(t)
+        blade_elements(psi, beta, dbeta, ddbeta, self.pitch(psi, controls), self.r, self.dr,
+                       self.chord, self.dsw, self.af_idx, self.e, self.omega, self.s, self.R_bh,
+                       self.x_hub, v_air_b, omega_b, v_ind, self.rho, self.c, self.cl_tab,
+                       self.cd_tab, self.x, self.v, self.a, self.f, self.lift, self.drag,
+                       self.alpha, self.mach, self.m_flap)
+
+    def flap_accel(self, beta, dbeta) -> np.ndarray:
+        """beta'' from the aerodynamic hinge moment of the last ``evaluate``."""
+        if self.flap == "none":
+            return np.zeros(self.nb)
+        cf = self.omega ** 2 * np.sin(beta) * (self.I_b * np.cos(beta) + self.e * self.S_b)
+        return (self.m_flap - self.k_b * beta - cf) / self.I_b
+
+    def advance(self, t, dt, beta, dbeta, controls, v_air_b, omega_b, v_ind):
+        """RK4 step of the flap state from t to t + dt; returns (beta, dbeta)."""
+        if self.flap == "none":
+            return beta, dbeta
+        zero = np.zeros(self.nb)
+
+        def rhs(tt, b, bd):
+            self.evaluate(tt, b, bd, zero, controls, v_air_b, omega_b, v_ind)
+            return bd, self.flap_accel(b, bd)
+
+        k1b, k1d = rhs(t, beta, dbeta)
+        k2b, k2d = rhs(t + dt / 2, beta + dt / 2 * k1b, dbeta + dt / 2 * k1d)
+        k3b, k3d = rhs(t + dt / 2, beta + dt / 2 * k2b, dbeta + dt / 2 * k2d)
+        k4b, k4d = rhs(t + dt, beta + dt * k3b, dbeta + dt * k3d)
+        return (beta + dt / 6 * (k1b + 2 * k2b + 2 * k3b + k4b),
+                dbeta + dt / 6 * (k1d + 2 * k2d + 2 * k3d + k4d))
+
+    def outputs(self, t, beta, dbeta, controls, v_air_b, omega_b, v_ind):
+        """Evaluate everything at (t, beta, dbeta), with the consistent flap acceleration."""
+        zero = np.zeros(self.nb)
+        self.evaluate(t, beta, dbeta, zero, controls, v_air_b, omega_b, v_ind)
+        ddbeta = self.flap_accel(beta, dbeta)
+        if np.any(ddbeta):
+            self.evaluate(t, beta, dbeta, ddbeta, controls, v_air_b, omega_b, v_ind)
+        return ddbeta
+
+    def hub_loads(self, beta):
+        """Hub force and moment on the vehicle (B), thrust (aerodynamic, along z_h), torque.
+
+        The hinge passes the blade's aerodynamic plus inertial load (mass lumped on the
+        elements) except the moment about the flap axis k = e_r x z_h, where only the spring
+        acts; for a rigid blade everything passes. Torque is the aerodynamic moment about the
+        shaft, positive when the shaft must drive the rotor."""
+        dr = self.dr[None, :, None]
+        load = (self.f - self.m_span * self.a) * dr           # [blade, element, 3]
+        force = load.sum(axis=(0, 1))
+        arm_hub = self.x - self.x_hub
+        moment_aero = np.cross(arm_hub, self.f * dr).sum(axis=(0, 1))
+        if self.flap == "none":
+            moment = np.cross(arm_hub, load).sum(axis=(0, 1))
+        else:
+            psi = self._psi_last
+            e_r = (np.cos(psi)[:, None] * self.R_bh[:, 0]
+                   + self.s * np.sin(psi)[:, None] * self.R_bh[:, 1])      # [blade, 3]
+            hinge = self.x_hub + self.e * e_r
+            f_q = load.sum(axis=1)
+            m_q = np.cross(self.x - hinge[:, None, :], load).sum(axis=1)
+            k = np.cross(e_r, self.z_h)
+            mk = np.sum(m_q * k, axis=1)
+            m_q = m_q - (mk - self.k_b * beta)[:, None] * k
+            moment = (np.cross(hinge - self.x_hub, f_q) + m_q).sum(axis=0)
+        thrust = float(np.sum(self.lift * self.dr[None, :]))
+        torque = -self.s * float(np.dot(moment_aero, self.z_h))
+        return force, moment, thrust, torque
