@@ -1,0 +1,252 @@
+"""Streaming FW-H acoustics component (DESIGN.md §5.5, docs/signals.md "acoustics").
+
+Each step takes the element kinematics and loads of every rotor (body frame B) and the vehicle
+state, forms the compact sources in G (air at rest in G), and adds their F1A contributions to the
+observer-time grids by the advanced-time algorithm (``f1a.stream_step``). Acceleration of the
+vehicle, body angular acceleration, element jerk and load rate are central differences of the
+inputs over two steps, so the source sample emitted in a step is the previous step's (one step of
+latency). Observers in the vehicle frame are carried at the vehicle's velocity from the emission
+time (exact in steady rectilinear flight).
+
+The inputs read in ``step(t, dt)`` are taken as the source state at ``t + dt`` (Gauss-Seidel,
+acoustics stepped after its sources); ``inputs_at = "start"`` takes them at ``t``.
+
+Outputs (fixed shapes): ``p_thickness``, ``p_loading``, ``p_total`` [observer] and per rotor R
+``R_p_total`` [observer] (Pa) at the delayed observer time ``t_out = t + dt - output_delay_s``;
+``t_out``; ``t_final`` the latest observer time final at every observer; ``final`` 1 if t_out <=
+t_final. Full arrays after (or during) the run: :meth:`Acoustics.times`,
+:meth:`Acoustics.pressure` ([observer, time]), :meth:`Acoustics.observers`.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from cosim.component import Component, ComponentError, Variable
+from cosim.schema import Field
+
+from .f1a import AcousticsError, _raise_status, stream_step
+from .observers import build_observers
+
+
+def _check_rotors(value):
+    if not value:
+        return "give at least one rotor: {name = [n_blades, n_elements]}"
+    for k, v in value.items():
+        if not str(k).isidentifier():
+            return f"rotor name {k!r} must be an identifier"
+        if not (isinstance(v, list) and len(v) == 2 and all(isinstance(n, int) and n >= 1 for n in v)):
+            return f"rotors.{k} must be [n_blades, n_elements] (integers >= 1), got {v!r}"
+    return None
+
+
+class Acoustics(Component):
+    params_schema = {
+        "rotors": Field(dict, check=_check_rotors, doc="{rotor name: [n_blades, n_elements]}"),
+        "density_kg_m3": Field(float, unit="kg m^-3", default=1.225, positive=True, doc="air density"),
+        "speed_of_sound_m_s": Field(float, unit="m/s", default=340.0, positive=True, doc="speed of sound"),
+        "observers": Field(list, doc="observer tables (components/acoustics/observers.py)"),
+        "observer_dt_s": Field(float, unit="s", default=0.0, minimum=0.0,
+                               doc="observer-time grid step; 0: the first step's dt"),
+        "output_delay_s": Field(float, unit="s", default=0.0, minimum=0.0,
+                                doc="t_out = t + dt - delay; 0: from the geometry at the first step"),
+        "inputs_at": Field(str, default="end", choices=("end", "start"),
+                           doc="time the inputs of step(t, dt) refer to"),
+    }
+
+    def setup(self, params):
+        self.rotor_shapes = {k: (int(v[0]), int(v[1])) for k, v in params["rotors"].items()}
+        try:
+            self.obs = build_observers(params["observers"], f"{self.name}.observers")
+        except AcousticsError as exc:
+            raise ComponentError(str(exc)) from None
+        no = len(self.obs.positions)
+        out = []
+        for r, (nb, ne) in self.rotor_shapes.items():
+            g = f"in_{r}"
+            out += [Variable(f"{r}_x_elem_b", "input", "m", (nb, ne, 3), "element positions [blade, element, xyz], B", g),
+                    Variable(f"{r}_v_elem_b", "input", "m/s", (nb, ne, 3), "element velocities relative to B", g),
+                    Variable(f"{r}_a_elem_b", "input", "m/s^2", (nb, ne, 3), "element accelerations relative to B", g),
+                    Variable(f"{r}_f_fluid_b", "input", "N/m", (nb, ne, 3), "force per span on the fluid, B", g),
+                    Variable(f"{r}_area_elem", "input", "m^2", (ne,), "section areas", g),
+                    Variable(f"{r}_dr_elem", "input", "m", (ne,), "element widths", g, start=1.0),
+                    Variable(f"{r}_chord_elem", "input", "m", (ne,), "element chords", g),
+                    Variable(f"{r}_theta_elem", "input", "rad", (nb, ne), "section pitch [blade, element]", g),
+                    Variable(f"{r}_p_total", "output", "Pa", (no,), f"pressure of rotor {r} at t_out [observer]", "pressure")]
+        out += [Variable("x_g", "input", "m", (3,), "vehicle position in G", "vehicle"),
+                Variable("v_g", "input", "m/s", (3,), "vehicle velocity in G", "vehicle"),
+                Variable("R_gb", "input", "1", (3, 3), "rotation body -> ground", "vehicle", start=np.eye(3)),
+                Variable("omega_b", "input", "rad/s", (3,), "body angular rates in B", "vehicle"),
+                Variable("p_thickness", "output", "Pa", (no,), "thickness pressure at t_out [observer]", "pressure"),
+                Variable("p_loading", "output", "Pa", (no,), "loading pressure at t_out [observer]", "pressure"),
+                Variable("p_total", "output", "Pa", (no,), "total pressure at t_out [observer]", "pressure", summary=True),
+                Variable("t_out", "output", "s", (), "observer time of the pressure outputs", "pressure"),
+                Variable("t_final", "output", "s", (), "latest observer time final at every observer", "pressure"),
+                Variable("final", "output", "1", (), "1 if t_out <= t_final", "pressure")]
+        return out
+
+    # ----- run ---------------------------------------------------------------------------
+    def initialize(self, t0):
+        if self.substeps != 1:
+            raise ComponentError(f"{self.name}: acoustics must not be sub-stepped (substeps = 1); "
+                                 f"its inputs would be held constant across sub-steps")
+        self.rho0 = float(self.params.get("density_kg_m3", 1.225))
+        self.c0 = float(self.params.get("speed_of_sound_m_s", 340.0))
+        self.t0 = float(t0)
+        self.gdt = float(self.params.get("observer_dt_s", 0.0))
+        self.delay = float(self.params.get("output_delay_s", 0.0))
+        self.history = []           # last 3 input states (time, per-rotor G arrays, vehicle)
+        self.count = 0
+        no = len(self.obs.positions)
+        self.state = {r: None for r in self.rotor_shapes}
+        self.acc = {r: np.zeros((no, 2, 0)) for r in self.rotor_shapes}
+        self.t_final_obs = np.full(no, -np.inf)
+        self._notes = []
+        self._warned = False
+
+    def _sources_g(self, t):
+        xg, vg, R, w = (np.array(self[k], float) for k in ("x_g", "v_g", "R_gb", "omega_b"))
+        rotors = {}
+        for r in self.rotor_shapes:
+            x, v, a, f = (np.array(self[f"{r}_{k}"]).reshape(-1, 3) for k in ("x_elem_b", "v_elem_b", "a_elem_b", "f_fluid_b"))
+            dr = np.tile(self[f"{r}_dr_elem"], self.rotor_shapes[r][0])
+            area = np.tile(self[f"{r}_area_elem"], self.rotor_shapes[r][0])
+            for name, arr in ((f"{r}_f_fluid_b", f), (f"{r}_x_elem_b", x), (f"{r}_dr_elem", dr)):
+                if not np.all(np.isfinite(arr)):
+                    raise ComponentError(f"{self.name}: input {name} has NaN/Inf at t = {t}")
+            if np.any(dr <= 0) or np.any(area < 0):
+                raise ComponentError(f"{self.name}: {r}_dr_elem must be > 0 and {r}_area_elem >= 0")
+            rotors[r] = dict(y=xg + x @ R.T, v_rel=v, a_rel=a, x_b=x, f=f @ R.T, vol=area * dr, dr=dr)
+        return dict(t=t, x_g=xg, v_g=vg, R=R, w=w, rotors=rotors)
+
+    def _observer_kinematics(self, st):
+        """Observer positions [O, 3] in G at the sample's time and velocities [O, 3]."""
+        p, mov = self.obs.positions, self.obs.moving
+        x = np.where(mov[:, None], st["x_g"] + p @ st["R"].T, p)
+        u = np.where(mov[:, None], st["v_g"] + np.cross(st["w"], p) @ st["R"].T, 0.0)
+        return x, u
+
+    def step(self, t, dt):
+        if self.gdt == 0.0:
+            self.gdt = dt
+        t_in = t + dt if self.params.get("inputs_at", "end") == "end" else t
+        self.history.append(self._sources_g(t_in))
+        self.history = self.history[-3:]
+        if len(self.history) == 3:
+            self._emit(*self.history)
+        t_out = t + dt - self.delay_for(dt)
+        self._write_outputs(t_out)
+
+    def _emit(self, h0, h1, h2):
+        """Emit the source sample of h1 (central differences from h0, h2)."""
+        span = h2["t"] - h0["t"]
+        acc_veh = (h2["v_g"] - h0["v_g"]) / span
+        w_dot = (h2["w"] - h0["w"]) / span
+        xo, uo = self._observer_kinematics(h1)
+        for r in self.rotor_shapes:
+            s0, s1, s2 = h0["rotors"][r], h1["rotors"][r], h2["rotors"][r]
+            vg, ag = [], []
+            for h, s in ((h0, s0), (h1, s1), (h2, s2)):
+                w, x_b, R = h["w"], s["x_b"], h["R"]
+                v_g = h["v_g"] + (np.cross(w, x_b) + s["v_rel"]) @ R.T
+                a_b = s["a_rel"] + 2 * np.cross(w, s["v_rel"]) + np.cross(w, np.cross(w, x_b)) + np.cross(w_dot, x_b)
+                vg.append(v_g)
+                ag.append(acc_veh + a_b @ R.T)
+            jerk = (ag[2] - ag[0]) / span
+            fdot = (s2["f"] - s0["f"]) / span
+            self._deposit(r, h1["t"], s1["y"], vg[1], ag[1], jerk, s1["f"], fdot, s1["vol"], s1["dr"], xo, uo)
+        self.count += 1
+
+    def _deposit(self, r, tau, y, v, a, jerk, f, fdot, vol, dr, xo, uo):
+        no, ns = xo.shape[0], y.shape[0]
+        if self.state[r] is None:
+            self.state[r] = (np.zeros((no, ns, 4)), np.zeros((no, ns, 4, 2)))
+        tw, pw = self.state[r]
+        # grow the grid to hold the latest possible arrival (bounding sphere of the sources)
+        centre = y.mean(axis=0)
+        rad = np.sqrt(np.max(np.sum((y - centre) ** 2, axis=1)))
+        umax = np.sqrt(np.max(np.sum(uo ** 2, axis=1)))
+        t_late = tau + (np.max(np.linalg.norm(xo - centre, axis=1)) + rad) / (self.c0 - umax)
+        need = int(np.ceil((t_late - self.t0) / self.gdt)) + 2
+        acc = self.acc[r]
+        if need > acc.shape[2]:
+            grown = np.zeros((no, 2, max(need, 2 * acc.shape[2])))
+            grown[:, :, :acc.shape[2]] = acc
+            self.acc[r] = acc = grown
+        status = np.zeros((no, 3), dtype=np.int64)
+        stream_step(float(tau), y, v, a, jerk, f, fdot, vol, dr, xo, uo, float(tau),
+                    self.rho0, self.c0, tw, pw, self.count, self.t0, self.gdt, acc.shape[2], acc, status)
+        try:
+            _raise_status(status, f"{self.name} rotor {r} at t = {tau:.6g} s", self.obs.names())
+        except AcousticsError as exc:
+            raise ComponentError(str(exc)) from None
+        if self.count >= 3:
+            tf = tw[:, :, 2].min(axis=1)
+            self.t_final_obs = tf if r == next(iter(self.rotor_shapes)) else np.minimum(self.t_final_obs, tf)
+
+    def delay_for(self, dt):
+        if self.delay == 0.0 and self.history:
+            h = self.history[-1]
+            xo, uo = self._observer_kinematics(h)
+            y = np.concatenate([s["y"] for s in h["rotors"].values()])
+            centre = y.mean(axis=0)
+            rad = np.sqrt(np.max(np.sum((y - centre) ** 2, axis=1)))
+            d = np.max(np.linalg.norm(xo - centre, axis=1)) + rad
+            self.delay = np.ceil((1.1 * d / (self.c0 - np.max(np.linalg.norm(uo, axis=1))) + 5 * dt) / self.gdt) * self.gdt
+        return self.delay
+
+    def _write_outputs(self, t_out):
+        total = np.zeros((len(self.obs.positions), 2))
+        j = (t_out - self.t0) / self.gdt
+        for r in self.rotor_shapes:
+            a = self.acc[r]
+            val = np.zeros((a.shape[0], 2))
+            if a.shape[2] >= 2 and 0 <= j <= a.shape[2] - 1:
+                j0 = min(int(np.floor(j)), a.shape[2] - 2)
+                w = j - j0
+                val = (1 - w) * a[:, :, j0] + w * a[:, :, j0 + 1]
+            self[f"{r}_p_total"] = val.sum(axis=1)
+            total += val
+        self["p_thickness"], self["p_loading"] = total[:, 0], total[:, 1]
+        self["p_total"] = total.sum(axis=1)
+        tf = float(np.min(self.t_final_obs)) if np.all(np.isfinite(self.t_final_obs)) else self.t0
+        self["t_out"], self["t_final"] = t_out, tf
+        self["final"] = 1.0 if t_out <= tf else 0.0
+        if t_out > tf and self.count > 3 and not self._warned:
+            self._warned = True
+            self._notes.append({"note": "output_delay_s too short: the pressure outputs are not final; "
+                                        "use Acoustics.pressure() after the run", "t_out_s": t_out, "t_final_s": tf})
+
+    def events(self):
+        notes, self._notes = self._notes, []
+        return notes
+
+    # ----- results -----------------------------------------------------------------------
+    def times(self, final_only=True):
+        """Observer times t[time] of :meth:`pressure` (s)."""
+        n = max(a.shape[2] for a in self.acc.values())
+        t = self.t0 + self.gdt * np.arange(n)
+        if final_only:
+            tf = np.min(self.t_final_obs) if self.count >= 3 else self.t0 - 1
+            t = t[t < tf]
+        return t
+
+    def pressure(self, term="total", rotor=None, final_only=True):
+        """p[observer, time] (Pa) on :meth:`times`; term 'thickness', 'loading' or 'total';
+        rotor None sums all rotors coherently."""
+        if term not in ("thickness", "loading", "total"):
+            raise ValueError(f"term must be 'thickness', 'loading' or 'total', got {term!r}")
+        names = list(self.rotor_shapes) if rotor is None else [rotor]
+        for n in names:
+            if n not in self.rotor_shapes:
+                raise ValueError(f"no rotor {n!r}; have {', '.join(self.rotor_shapes)}")
+        nt = self.times(final_only).size
+        p = np.zeros((len(self.obs.positions), nt))
+        for n in names:
+            a = self.acc[n][:, :, :nt]
+            sel = a.sum(axis=1) if term == "total" else a[:, 0 if term == "thickness" else 1]
+            p[:, :sel.shape[1]] += sel
+        return p
+
+    def observers(self):
+        """The :class:`observers.ObserverSet` (positions at t0, groups and grid shapes)."""
+        return self.obs

@@ -1,0 +1,88 @@
+"""The streaming Acoustics component against the batch advanced-time evaluation."""
+import numpy as np
+import pytest
+
+from cosim.component import ComponentError
+from cosim.schema import ScenarioError, validate
+from components.acoustics.component import Acoustics
+from components.acoustics.f1a import advanced_pressure
+from components.acoustics.sources import blade_frame, rotor_compact_sources
+
+OMEGA, NB = 200.0, 2
+RADIUS = np.linspace(0.4, 1.0, 4)
+DR = np.full(4, 0.15)
+AREA = np.full(4, 0.004)
+LOADS = np.stack([np.zeros(4), 20 + 10 * RADIUS, -300 * RADIUS], -1)   # (e_r, e_theta, n) on the fluid
+HUB_B = np.array([0.0, 0.0, 1.0])
+V_G = np.array([25.0, 0.0, 0.0])
+OBS = [{"name": "mic", "type": "point", "position_m": [12.0, 4.0, -3.0]},
+       {"name": "pilot", "type": "point", "frame": "vehicle", "position_m": [2.0, 0.5, -1.0]},
+       {"name": "ring", "type": "sphere", "center_m": [0, 0, 1], "radius_m": 6.0,
+        "azimuth_deg": [0, 270, 4], "elevation_deg": [-30, 30, 3]}]
+
+
+def _feed(comp, t):
+    """Element state of the rigid rotor at time t, in B (body = G translated at V_G)."""
+    psi = OMEGA * t + 2 * np.pi * np.arange(NB) / NB
+    er = np.stack([np.cos(psi), np.sin(psi), 0 * psi], -1)[:, None, :]
+    et = np.stack([-np.sin(psi), np.cos(psi), 0 * psi], -1)[:, None, :]
+    ez = np.array([0, 0, 1.0])
+    r = RADIUS[None, :, None]
+    comp["rot_x_elem_b"] = HUB_B + r * er
+    comp["rot_v_elem_b"] = OMEGA * r * et
+    comp["rot_a_elem_b"] = -OMEGA ** 2 * r * er
+    comp["rot_f_fluid_b"] = LOADS[None, :, 0:1] * er + LOADS[None, :, 1:2] * et + LOADS[None, :, 2:3] * ez
+    comp["rot_area_elem"], comp["rot_dr_elem"] = AREA, DR
+    comp["x_g"], comp["v_g"], comp["R_gb"], comp["omega_b"] = V_G * t, V_G, np.eye(3), np.zeros(3)
+
+
+def _make(**extra):
+    params = validate({"rotors": {"rot": [NB, 4]}, "observers": OBS, **extra}, Acoustics.params_schema)
+    return Acoustics("noise", **params)
+
+
+def test_streaming_component_matches_batch_advanced_time_result():
+    comp = _make()
+    dt = 2 * np.pi / OMEGA / 360
+    comp.initialize(0.0)
+    n_steps = 1080
+    for k in range(n_steps):
+        _feed(comp, k * dt + dt)
+        comp.step(k * dt, dt)
+    t = comp.times()
+    assert t.size > 100
+    obs = comp.observers()
+    x0 = np.where(obs.moving[:, None], obs.positions, obs.positions)
+    u = np.where(obs.moving[:, None], V_G, 0.0)
+    tau = np.arange(-0.01, n_steps * dt + 0.02, dt / 4)
+    src = rotor_compact_sources(tau, omega=OMEGA, axis=[0, 0, 1], ref_dir=[1, 0, 0], n_blades=NB,
+                                radius=RADIUS, dr=DR, area=AREA, loads_b=LOADS[None], hub0=HUB_B, v_hub=V_G)
+    batch = advanced_pressure(src, x0, t, 1.225, 340.0, obs_u=u)
+    # the last revolution of final times: every observer has heard every emitted sample there
+    sel = t > t[-1] - 2 * np.pi / OMEGA
+    for term, name in ((0, "thickness"), (1, "loading")):
+        p = comp.pressure(name)
+        ptp = np.ptp(batch[:, term, sel], axis=1)
+        err = np.max(np.abs(p[:, sel] - batch[:, term, sel]), axis=1) / ptp
+        assert np.max(err) < 3e-4, (name, err)   # central-difference jerk and load rate
+    # coherent sum and the delayed outputs agree with the full arrays
+    assert np.allclose(comp.pressure("total"), comp.pressure("thickness") + comp.pressure("loading"))
+    assert comp["final"] == 1.0
+    j = int(round((float(comp["t_out"]) - comp.t0) / comp.gdt))
+    assert np.allclose(comp["p_total"], comp.pressure("total", final_only=False)[:, j])
+
+
+def test_bad_observer_and_rotor_parameters_are_named():
+    with pytest.raises(ScenarioError, match="rotors"):
+        validate({"rotors": {"rot": [2]}, "observers": OBS}, Acoustics.params_schema)
+    with pytest.raises(ComponentError, match=r"observers\[0\].radius_m"):
+        _make(observers=[{"type": "sphere", "center_m": [0, 0, 0], "radius_m": -1}])
+
+
+def test_nan_loads_stop_the_component_with_the_input_named():
+    comp = _make()
+    comp.initialize(0.0)
+    _feed(comp, 0.0)
+    comp["rot_f_fluid_b"] = np.nan
+    with pytest.raises(ComponentError, match="rot_f_fluid_b"):
+        comp.step(0.0, 1e-4)
