@@ -234,13 +234,24 @@ class FmuComponent(Component):
         self._saved_states: dict[int, object] = {}
         declared = [g for g in groups if g.causality != "parameter" or g.fmi_base.isidentifier()]
         self._declared = {g.name: g for g in declared}
+        starts = {g.name: np.array(g.start(), dtype=float) for g in declared}
+        where = {sv.name: (g.name, i) for g in declared if g.causality == "parameter"
+                 for i, sv in enumerate(g.scalars)}
+        hidden = []
+        for sv, value in self._fmi_parameters:   # a declared parameter takes the value as start
+            if sv.name in where and sv.type != "String":
+                gname, i = where[sv.name]
+                starts[gname].reshape(-1)[i] = float(value)
+            else:
+                hidden.append((sv, value))
+        self._fmi_parameters = hidden
         by_causality = {c: [g for g in declared if g.causality == c] for c in ("input", "parameter")}
         self._in = [_Buffers(k, [g for g in by_causality["input"] if g.kind == k]) for k in _KINDS]
         self._par = [_Buffers(k, [g for g in by_causality["parameter"] if g.kind == k]) for k in _KINDS]
         readable = [g for g in declared if g.causality in ("output", "local")]
         self._out = [_Buffers(k, [g for g in readable if g.kind == k]) for k in _KINDS]
         return [Variable(g.name, g.causality, g.unit, g.shape,
-                         doc=f"{g.doc} [FMI {g.fmi_base}]".strip(), start=g.start())
+                         doc=f"{g.doc} [FMI {g.fmi_base}]".strip(), start=starts[g.name])
                 for g in declared]
 
     def _parameter_values(self, md, given: dict) -> list[tuple]:
