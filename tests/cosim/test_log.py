@@ -117,3 +117,26 @@ marker = "{marker}"
     assert n >= 50
     assert list(ch.step) == list(range(n))                     # no gap, nothing invented
     assert list(ch["count"]) == list(range(n))
+
+
+def test_log_decodes_with_the_standard_mcap_protobuf_decoder(tmp_path):
+    # what Foxglove-style viewers do: read the schema from the file, decode by field name
+    from mcap.reader import make_reader
+    from mcap_protobuf.decoder import DecoderFactory
+    path = tmp_path / "x.mcap"
+    s = System([Noise("n")])
+    with LogWriter(path) as w:
+        m = Master(s, MasterOptions(dt=0.5), recorder=w)
+        m.initialize(0.0)
+        m.run(3)
+    ours = read_log(path).channel("/n/a")
+    with open(path, "rb") as f:
+        reader = make_reader(f, decoder_factories=[DecoderFactory()])
+        decoded = [(msg.log_time, proto) for _, ch, msg, proto in reader.iter_decoded_messages(
+            topics=["/n/a"])]
+        summary = reader.get_summary()
+    assert [t for t, _ in decoded] == [0, 500_000_000, 1_000_000_000, 1_500_000_000]
+    for i, (_, proto) in enumerate(decoded):
+        assert np.array_equal(np.array(proto.grid).reshape(3, 5, 3), ours["grid"][i])
+        assert proto.sim_step == i
+    assert summary.statistics.message_count == 4 * 2 + 0   # two channels, 4 samples each
