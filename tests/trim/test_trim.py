@@ -1,0 +1,110 @@
+"""Trim controller with blade-element rotors and a momentum (Glauert) inflow stand-in:
+targets are met within tolerance, torque balance of a coaxial pair, failure names the target."""
+import math
+
+import numpy as np
+import pytest
+
+from components.rotor.component import Rotor
+from components.rotor.sensitivity import glauert_inflow
+from components.trim.component import Trim
+from cosim import ComponentError
+from cosim.schema import ScenarioError
+
+
+def _run(rotors, trim, revs, steps_per_rev=36, v_air=(0.0, 0.0, 0.0)):
+    """Gauss-Seidel by hand: trim -> rotors -> uniform inflow (lagged Glauert) -> trim."""
+    for r in rotors.values():
+        r["v_air_b"] = v_air
+        r.initialize(0.0)
+    for name, r in rotors.items():
+        _feed(trim, name, r)
+    trim["omega"] = next(iter(rotors.values())).model.omega
+    trim.initialize(0.0)
+    vi = {n: 0.0 for n in rotors}
+    dt = 2 * math.pi / trim["omega"] / steps_per_rev
+    events = []
+    for k in range(revs * steps_per_rev):
+        t = k * dt
+        for v in trim.variables:
+            if v.causality == "output" and "_theta" in v.name:
+                rname, ctl = v.name.rsplit("_", 1)
+                rotors[rname][ctl] = trim[v.name]
+        for name, r in rotors.items():
+            m = r.model
+            target = glauert_inflow(float(r["thrust"]), m.rho, math.pi * m.R ** 2,
+                                    float(np.hypot(*np.asarray(v_air)[:2])), -float(v_air[2]))
+            vi[name] += (target - vi[name]) * min(1.0, dt * m.omega / 1.0)
+            r["v_induced_b"] = np.broadcast_to(-vi[name] * m.z_h, (m.nb, m.ne, 3))
+            r.step(t, dt)
+            _feed(trim, name, r)
+        trim.step(t, dt)
+        events += trim.events()
+        if trim["converged"]:
+            break
+    return events
+
+
+def _feed(trim, name, r):
+    for v in ("thrust", "torque", "force_hub_b", "moment_hub_b", "x_hub_b", "load_sensitivity"):
+        trim[f"{name}_{v}"] = r[v]
+
+
+def _rotor(name, **kw):
+    base = dict(n_blades=3, radius=5.0, chord=0.4, airfoil="naca0012", tip_mach=0.62,
+                n_elements=12, theta0_deg=6.0)
+    base.update(kw)
+    return Rotor(name, **base)
+
+
+def test_single_rotor_trims_to_thrust_target_within_tolerance():
+    rotors = {"main": _rotor("main")}
+    trim = Trim("trim", rotors=["main"], controls=["main.theta0"], thrust={"main": 20000.0},
+                initial_deg={"main.theta0": 6.0}, settle_revs=1.0, tolerance=0.002)
+    events = _run(rotors, trim, revs=40)
+    assert trim["converged"] == 1.0
+    assert events[-1]["converged"] and events[-1]["kind"] == "trim_iteration"
+    assert abs(events[-1]["residuals"]["thrust_main"]) <= 0.002 * 20000.0
+    # blade-element Jacobian start: a handful of iterations, not dozens
+    assert trim["iterations"] <= 6
+
+
+def test_coaxial_pair_trims_total_thrust_with_zero_net_yaw_moment():
+    rotors = {"upper": _rotor("upper", rotation=-1, hub_b=[0.0, 0.0, 1.0]),
+              "lower": _rotor("lower", rotation=1)}
+    trim = Trim("trim", rotors=["upper", "lower"], controls=["upper.theta0", "lower.theta0"],
+                total_thrust=40000.0, yaw_balance=True, reference_radius=5.0,
+                initial_deg={"upper.theta0": 6.0, "lower.theta0": 6.0}, tolerance=0.002)
+    events = _run(rotors, trim, revs=40)
+    assert trim["converged"] == 1.0
+    last = events[-1]
+    assert abs(last["residuals"]["total_thrust"]) <= 0.002 * 40000.0
+    assert abs(last["residuals"]["yaw_balance"]) <= 0.002 * 40000.0 * 5.0
+    # the rotors are identical apart from the rotation sign: equal torques
+    assert float(rotors["upper"]["torque"]) == pytest.approx(float(rotors["lower"]["torque"]),
+                                                             rel=0.01)
+
+
+def test_rigid_rotor_cyclic_trims_hub_moments_to_zero_in_edgewise_flow():
+    rotors = {"main": _rotor("main", theta0_deg=8.0)}
+    trim = Trim("trim", rotors=["main"], controls=["main.theta0", "main.theta1c", "main.theta1s"],
+                thrust={"main": 25000.0}, roll_moment={"main": 0.0}, pitch_moment={"main": 0.0},
+                reference_radius=5.0, initial_deg={"main.theta0": 8.0}, tolerance=0.003)
+    events = _run(rotors, trim, revs=60, v_air=(-20.0, 0.0, 0.0))
+    assert trim["converged"] == 1.0
+    # advancing side on the right for a counter-clockwise rotor: cyclic unloads it
+    assert events[-1]["controls_deg"]["main.theta1s"] < 0.0
+
+
+def test_failed_trim_names_the_missed_target():
+    rotors = {"main": _rotor("main")}
+    trim = Trim("trim", rotors=["main"], controls=["main.theta0"], thrust={"main": 5.0e6},
+                initial_deg={"main.theta0": 6.0}, max_iterations=2, settle_revs=0.5)
+    with pytest.raises(ComponentError, match="thrust_main"):
+        _run(rotors, trim, revs=20)
+
+
+def test_more_targets_than_controls_is_a_scenario_error():
+    with pytest.raises(ScenarioError, match="as many controls as targets"):
+        Trim("trim", rotors=["a"], controls=["a.theta0"], thrust={"a": 1.0},
+             roll_moment={"a": 0.0})
