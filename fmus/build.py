@@ -8,6 +8,7 @@ rotorcosim importable there.
 """
 from __future__ import annotations
 
+import importlib
 import json
 import os
 import tempfile
@@ -32,6 +33,18 @@ class BuildError(ValueError):
 
 
 def component_class(type_name: str) -> type[Component]:
+    """The class of a registered type name, or of an import path ``"package.module:Class"``."""
+    if ":" in type_name:
+        module, _, qualname = type_name.partition(":")
+        try:
+            obj = importlib.import_module(module)
+            for part in qualname.split("."):
+                obj = getattr(obj, part)
+        except (ImportError, AttributeError) as exc:
+            raise BuildError(f"component class {type_name!r} cannot be imported: {exc}") from None
+        if not (isinstance(obj, type) and issubclass(obj, Component)):
+            raise BuildError(f"{type_name!r} is not a Component subclass")
+        return obj
     eps = {ep.name: ep for ep in entry_points(group=GROUP)}
     if type_name not in eps:
         raise BuildError(f"no component type {type_name!r}; registered types: {', '.join(sorted(eps))}")
@@ -43,12 +56,12 @@ def component_class(type_name: str) -> type[Component]:
 
 
 def type_name_of(cls: type) -> str:
-    """The registered type name of a component class."""
+    """The registered type name of a component class, else its import path ``module:Class``."""
     target = f"{cls.__module__}:{cls.__qualname__}"
     for ep in entry_points(group=GROUP):
         if ep.value.replace(" ", "") == target:
             return ep.name
-    raise BuildError(f"component class {target} is not registered in entry point group {GROUP!r}")
+    return target
 
 
 def _jsonable(value, key):
@@ -99,10 +112,15 @@ def build_fmu(type_name: str, params: dict, out_dir, name: str | None = None, *,
     """
     from pythonfmu import FmuBuilder
 
-    name = name or type_name
+    name = name or type_name.rpartition(":")[2]
     if not (name.isidentifier() and name.isascii()):
         raise BuildError(f"FMU name {name!r} must be an ASCII identifier (it names the binary)")
     cls = component_class(type_name)
+    schema = getattr(cls, "params_schema", None) or {}
+    missing = [k for k, f in schema.items() if getattr(f, "required", False) and k not in params]
+    if missing:
+        raise BuildError(f"cannot build FMU {name!r}: component type {type_name!r} rejects its "
+                         f"parameters: missing {', '.join(missing)}")
     try:
         comp = cls(name, substeps=substeps, **params)
     except Exception as exc:

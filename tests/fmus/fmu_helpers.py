@@ -1,0 +1,41 @@
+"""Helpers for the FMU tests: example parameters, and compiling the hand-written C FMU."""
+import shutil
+import subprocess
+import zipfile
+from pathlib import Path
+
+import fmpy
+import pytest
+
+from fmus.build import build_fmu
+
+C_FMU_DIR = Path(__file__).parent / "c_fmu"
+FMI_HEADERS = Path(fmpy.__file__).parent / "c-code"
+
+# one instance of each example type, with parameters that make every output non-trivial
+EXAMPLES = {
+    "mass": {"mass": 2.0, "x0": 0.1, "v0": -0.3},
+    "spring_damper": {"stiffness": 40.0, "damping": 0.7},
+    "pd_controller": {"kp": 12.0, "kd": 1.5, "x_ref": 0.25},
+    "first_order": {"tau": 0.05, "gain": 2.0, "y0": 0.1},
+    "gain": {"k": -3.0},
+}
+
+
+def compile_c_fmu(out_dir: Path, model_description: str | None = None, name="lag.fmu") -> Path:
+    """Compile tests/fmus/c_fmu/lag.c with gcc into ``out_dir/name``."""
+    if shutil.which("gcc") is None:
+        pytest.skip("no gcc on this machine")
+    build = out_dir / (name + ".build")
+    binaries = build / "binaries" / fmpy.platform
+    binaries.mkdir(parents=True, exist_ok=True)
+    subprocess.run(["gcc", "-shared", "-fPIC", "-O2", "-Wall", "-I", str(FMI_HEADERS),
+                    str(C_FMU_DIR / "lag.c"), "-o", str(binaries / "lag.so"), "-lm"],
+                   check=True, capture_output=True, text=True)
+    xml = model_description or (C_FMU_DIR / "modelDescription.xml").read_text()
+    path = out_dir / name
+    with zipfile.ZipFile(path, "w") as z:
+        z.writestr("modelDescription.xml", xml)
+        z.write(binaries / "lag.so", f"binaries/{fmpy.platform}/lag.so")
+        z.write(C_FMU_DIR / "lag.c", "sources/lag.c")
+    return path
