@@ -1,0 +1,209 @@
+"""Induced-velocity field of one rotor off its disk: Morillo's series above, Fei's adjoint
+formula below, and a near-plane "lift" that replaces the slowly converging on-plane series by the
+exact pressure integral of the linearised momentum equation.
+
+Dimensionless, wind frame W (INFLOW-APPENDIX.md §1), Peters' sign: ℓ = ∇(Σ a Ψ) with
+ℓ_z = Σ a Φ is positive toward −z; the physical velocity is v = −ℓ ΩR.
+
+Above (z ≥ 0), Morillo (INFLOW-APPENDIX.md §7):   ℓ(x) = ∇Σ aΨ(x)
+Near the plane (z < z_lift), exact identity of the linear steady theory ℓ(x) = −∫₀^∞ ∇Φ_p(x+se) ds
+(INFLOW-APPENDIX.md §8, Φ_p = Σ (τ̂/V) Φ the pressure potential, e the upstream free-stream
+direction), split at s₁ = (z_lift − z)/cos χ:
+    ℓ(x) = ℓ_series(x + s₁e) − ∫₀^s₁ ∇Φ_p(x + se) ds
+(Gauss-Legendre in u, s = s₁u², which removes the 1/√s behaviour of ∇Φ_p at the rim). This is the
+blending near the disk: it is exact in steady flow, continuous through the plane, and moves every
+series evaluation to z ≥ z_lift where Morillo's series converges fast.
+Below (z < 0), Fei (seed 000 §2; INFLOW-APPENDIX.md §8), with x₀ = x + s₀e on the plane,
+s₀ = −z/cos χ, τ_ε = s₀/V:
+    ℓ(x, t) = ℓ(x₀, t−τ_ε) + ℓ_adj(−x₀, t−τ_ε) − ℓ_adj(−x, t)
+each term evaluated (lifted) above the plane; delayed coefficients come from the ring buffer.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from .special import GL_T, GL_W, ellipsoidal, pbar_table, qbar_table
+
+# Gauss-Legendre nodes on [0, 1] for the lift integral
+_LX, _LW = np.polynomial.legendre.leggauss(12)
+LIFT_U = 0.5 * (_LX + 1.0)
+LIFT_W = 0.5 * _LW
+EDGE_EPS = 1e-7   # points closer than this (in ν and η) to the rim are evaluated at ν = η = EDGE_EPS
+
+
+@njit(cache=True)
+def _basis(x, y, z, nb, mmax, khat, imh, glt, glw, p, pt, sdp, q, dq, val, gr, gz, gt, trig):
+    """Per-point tables for Φ_k^m = P̄_k^m(ν) Q̄_k^m(iη) {cos, sin} mψ, k ≤ nb, m ≤ mmax.
+    Fills (layout [m, k]): val = P̄Q̄, gr = ∂/∂r, gz = ∂/∂z, gt = (P̄Q̄)/r (m ≥ 1);
+    trig[0, m] = cos mψ, trig[1, m] = sin mψ; returns (cos ψ, sin ψ).
+    Chain rule (r² = (1−ν²)(1+η²), z = νη), s = √(1−ν²), u = √(1+η²):
+      f_r = u[−ν (s P̄') Q̄ + η s P̄ Q̄'] / (ν²+η²),  f_z = [η s (s P̄') Q̄ + ν u² P̄ Q̄'] / (ν²+η²)."""
+    nu, eta, psi = ellipsoidal(x, y, z)
+    if nu < EDGE_EPS and eta < EDGE_EPS:
+        nu, eta = EDGE_EPS, EDGE_EPS
+    pbar_table(nu, nb, mmax, p, pt, sdp)
+    qbar_table(eta, nb, mmax, khat, imh, glt, glw, q, dq)
+    s = math.sqrt(max(0.0, 1.0 - nu * nu))
+    u = math.sqrt(1.0 + eta * eta)
+    den = nu * nu + eta * eta
+    for m in range(mmax + 1):
+        trig[0, m] = math.cos(m * psi)
+        trig[1, m] = math.sin(m * psi)
+        for k in range(m, nb + 1):
+            val[m, k] = p[m, k] * q[m, k]
+            gr[m, k] = u * (-nu * sdp[m, k] * q[m, k] + eta * s * p[m, k] * dq[m, k]) / den
+            gz[m, k] = (eta * s * sdp[m, k] * q[m, k] + nu * u * u * p[m, k] * dq[m, k]) / den
+            gt[m, k] = pt[m, k] * q[m, k] / u if m > 0 else 0.0
+    return math.cos(psi), math.sin(psi)
+
+
+@njit(cache=True)
+def _contract(coef_val, coef_grad, nb, mmax, cpsi, spsi, val, gr, gz, gt, trig, use_val):
+    """ℓ = ∇ Σ c Φ (in-plane from coef_grad) with ℓ_z = Σ a Φ from coef_val if use_val, else
+    ∂_z Σ c Φ. coef_*[group, m, k]."""
+    rad = 0.0
+    tan = 0.0
+    lz = 0.0
+    for m in range(mmax + 1):
+        cm = trig[0, m]
+        sm = trig[1, m]
+        for k in range(m, nb + 1):
+            cc = coef_grad[0, m, k]
+            cs = coef_grad[1, m, k]
+            if cc != 0.0 or cs != 0.0:
+                rad += gr[m, k] * (cc * cm + cs * sm)
+                tan += m * gt[m, k] * (cs * cm - cc * sm)
+                if not use_val:
+                    lz += gz[m, k] * (cc * cm + cs * sm)
+            if use_val:
+                lz += val[m, k] * (coef_val[0, m, k] * cm + coef_val[1, m, k] * sm)
+    return cpsi * rad - spsi * tan, spsi * rad + cpsi * tan, lz
+
+
+@njit(cache=True)
+def _coef_at(hist_t, hist, head, count, tq, si, out):
+    """Linear interpolation of coefficient set si at time tq from the ring buffer into out."""
+    size = hist_t.shape[0]
+    last = (head + count - 1) % size
+    if count == 1 or tq >= hist_t[last]:
+        out[:] = hist[last, si]
+        return
+    first = head
+    if tq <= hist_t[first]:
+        out[:] = hist[first, si]
+        return
+    lo, hi = 0, count - 1
+    while hi - lo > 1:
+        mid = (lo + hi) // 2
+        if hist_t[(head + mid) % size] <= tq:
+            lo = mid
+        else:
+            hi = mid
+    i0 = (head + lo) % size
+    i1 = (head + hi) % size
+    w = (tq - hist_t[i0]) / (hist_t[i1] - hist_t[i0])
+    out[:] = (1.0 - w) * hist[i0, si] + w * hist[i1, si]
+
+
+@njit(cache=True)
+def _lifted(x, y, z, t, fwd, ex, ez, zlift, vconv, hist_t, hist, head, count, nb, mmax,
+            khat, imh, glt, glw, lu, lw, w):
+    """ℓ at a point with z ≥ 0 for the forward (fwd) or adjoint field at time t (module doc)."""
+    p, pt, sdp, q, dq, val, gr, gz, gt, trig, cv, cg, cp = w
+    sv, sg, sp = (0, 1, 4) if fwd else (2, 3, 5)
+    lx = ly = lz = 0.0
+    s1 = 0.0
+    if z < zlift:
+        s1 = (zlift - z) / ez
+        _coef_at(hist_t, hist, head, count, t, sp, cp)
+        for g in range(lu.shape[0]):
+            s = s1 * lu[g] * lu[g]
+            cpsi, spsi = _basis(x + s * ex, y, z + s * ez, nb, mmax, khat, imh, glt, glw,
+                                p, pt, sdp, q, dq, val, gr, gz, gt, trig)
+            gx, gy, gzz = _contract(cp, cp, nb, mmax, cpsi, spsi, val, gr, gz, gt, trig, False)
+            f = 2.0 * s1 * lu[g] * lw[g]
+            lx -= f * gx
+            ly -= f * gy
+            lz -= f * gzz
+    _coef_at(hist_t, hist, head, count, t - s1 / vconv, sv, cv)
+    _coef_at(hist_t, hist, head, count, t - s1 / vconv, sg, cg)
+    cpsi, spsi = _basis(x + s1 * ex, y, z + s1 * ez, nb, mmax, khat, imh, glt, glw,
+                        p, pt, sdp, q, dq, val, gr, gz, gt, trig)
+    a, b, c = _contract(cv, cg, nb, mmax, cpsi, spsi, val, gr, gz, gt, trig, True)
+    return lx + a, ly + b, lz + c
+
+
+@njit(cache=True)
+def field_kernel(pts, chi, vconv, t, zlift, hist_t, hist, head, count, nb, mmax,
+                 khat, imh, glt, glw, lu, lw, out):
+    """ℓ at points pts[i, xyz] (W frame, /R) into out[i, xyz] (Peters' sign, /ΩR).
+    hist[time, set, group, m, k] coefficient snapshots at times hist_t (ring buffer from head,
+    count entries); nb = highest basis index k; vconv = convection speed V (/ΩR)."""
+    ex = -math.sin(chi)
+    ez = math.cos(chi)
+    shp = (mmax + 2, nb + 2)
+    w = (np.zeros(shp), np.zeros(shp), np.zeros(shp), np.zeros(shp), np.zeros(shp),
+         np.zeros(shp), np.zeros(shp), np.zeros(shp), np.zeros(shp), np.zeros((2, mmax + 1)),
+         np.zeros(hist.shape[2:]), np.zeros(hist.shape[2:]), np.zeros(hist.shape[2:]))
+    for i in range(pts.shape[0]):
+        x, y, z = pts[i, 0], pts[i, 1], pts[i, 2]
+        if not (math.isfinite(x) and math.isfinite(y) and math.isfinite(z)):
+            out[i, 0] = out[i, 1] = out[i, 2] = 0.0   # at infinity (NaN is rejected upstream)
+            continue
+        if z >= 0.0:
+            a, b, c = _lifted(x, y, z, t, True, ex, ez, zlift, vconv, hist_t, hist, head, count,
+                              nb, mmax, khat, imh, glt, glw, lu, lw, w)
+        else:
+            s0 = -z / ez
+            x0 = x + s0 * ex
+            td = t - s0 / vconv
+            a, b, c = _lifted(x0, y, 0.0, td, True, ex, ez, zlift, vconv, hist_t, hist, head,
+                              count, nb, mmax, khat, imh, glt, glw, lu, lw, w)
+            a2, b2, c2 = _lifted(-x0, -y, 0.0, td, False, ex, ez, zlift, vconv, hist_t, hist,
+                                 head, count, nb, mmax, khat, imh, glt, glw, lu, lw, w)
+            a3, b3, c3 = _lifted(-x, -y, -z, t, False, ex, ez, zlift, vconv, hist_t, hist, head,
+                                 count, nb, mmax, khat, imh, glt, glw, lu, lw, w)
+            a, b, c = a + a2 - a3, b + b2 - b3, c + c2 - c3
+        out[i, 0] = a
+        out[i, 1] = b
+        out[i, 2] = c
+
+
+def field_lambda(model, pts_w: np.ndarray, zlift: float = 0.25,
+                 n_lift: int | None = None) -> np.ndarray:
+    """ℓ (Peters' sign, /ΩR) of ``model`` (a FiniteStateInflow) at points pts_w[i, xyz]
+    (W frame, /R). NaN points raise; points at infinity give 0."""
+    pts = np.ascontiguousarray(np.asarray(pts_w, float).reshape(-1, 3))
+    if np.isnan(pts).any():
+        bad = int(np.nonzero(np.isnan(pts).any(axis=1))[0][0])
+        raise ValueError(f"field point {bad} is NaN: {pts[bad]}; give finite coordinates")
+    if not zlift >= 0:
+        raise ValueError(f"zlift must be >= 0, got {zlift}")
+    lu, lw = (LIFT_U, LIFT_W) if n_lift is None else _gl01(n_lift)
+    nb = model.kb - 1
+    kh, imh = model_tables(model)
+    out = np.empty_like(pts)
+    field_kernel(pts, model.chi, max(model.v_t, 1e-6), model.t, zlift, model.hist_t, model.hist,
+                 model.hist_head, model.hist_count, nb, model.mmax, kh, imh, GL_T, GL_W,
+                 lu, lw, out)
+    return out
+
+
+def _gl01(n):
+    x, w = np.polynomial.legendre.leggauss(n)
+    return 0.5 * (x + 1.0), 0.5 * w
+
+
+_KH: dict = {}
+
+
+def model_tables(model):
+    """K̂[m, k] up to k = kb + 1 and I_m(π/2) for the model's basis size."""
+    from .special import khat_table, im_half_pi_table
+    key = (model.kb, model.mmax)
+    if key not in _KH:
+        _KH[key] = (khat_table(model.kb + 1, model.mmax + 1), im_half_pi_table(model.mmax + 1))
+    return _KH[key]

@@ -1,0 +1,332 @@
+"""The finite-state inflow model of one rotor: loading → states → mass flow, time marching,
+steady solution, adjoint states, and the coefficient history the field evaluation reads.
+
+Two state sets share one loading τ (DESIGN.md §5.3, INFLOW-APPENDIX.md §6):
+- Peters-He α (odd states): K α̇ + V L⁻¹ α = ½τ — the inflow on the rotor's own disk and λ_m;
+- Morillo a (odd + even states): M ȧ + D V L̃⁻¹ M a = ½ D τ — the field off the disk.
+In hover their steady solutions agree exactly (a = A⁻¹α). Everything is dimensionless: lengths/R,
+velocities/ΩR, time t̄ = Ωt; the wind frame W (INFLOW-APPENDIX.md §1).
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from . import matrices as mx
+from .special import pbar_table
+
+CHI_MAX = math.radians(89.0)   # skew cap: the Fei mapping s₀ = −z/cos χ needs cos χ > 0
+V_FLOOR = 1e-6                 # mass-flow floor (zero thrust in still air)
+LOADING_FILTERS = ("half_last", "none")
+MASS_FLOWS = ("peters_he", "uniform")
+
+
+class InflowRangeError(ValueError):
+    """A flow condition outside the model's validity (windmill / vortex-ring state)."""
+
+
+@njit(cache=True)
+def rk4_linear(x, b, c, rhs, v, dt, nsub):
+    """Advance x' = B (rhs − v ∘ (C x)) by dt with nsub classical RK4 sub-steps.
+    Layouts: x[n] (updated in place), b[n, n], c[n, n], rhs[n], v[n]."""
+    n = x.shape[0]
+    h = dt / nsub
+    k = np.empty((4, n))
+    y = np.empty(n)
+    w = np.empty(n)
+    for _ in range(nsub):
+        for st in range(4):
+            if st == 0:
+                for i in range(n):
+                    y[i] = x[i]
+            else:
+                f = 0.5 * h if st < 3 else h
+                for i in range(n):
+                    y[i] = x[i] + f * k[st - 1, i]
+            for i in range(n):
+                acc = 0.0
+                for j in range(n):
+                    acc += c[i, j] * y[j]
+                w[i] = rhs[i] - v[i] * acc
+            for i in range(n):
+                acc = 0.0
+                for j in range(n):
+                    acc += b[i, j] * w[j]
+                k[st, i] = acc
+        for i in range(n):
+            x[i] += h / 6.0 * (k[0, i] + 2.0 * k[1, i] + 2.0 * k[2, i] + k[3, i])
+
+
+def shape_functions(g: mx.Group, rbar: np.ndarray) -> np.ndarray:
+    """φ_n^m(r̄) = P̄_n^m(ν)/ν, ν = √(1−r̄²) (DESIGN.md §5.3), layout [state, station]."""
+    rbar = np.asarray(rbar, float)
+    nmax = int(g.n.max()) if g.size else 1
+    mmax = int(g.m.max()) if g.size else 0
+    out = np.empty((g.size, rbar.size))
+    p = np.zeros((mmax + 2, nmax + 1))
+    pt, sdp = np.zeros_like(p), np.zeros_like(p)
+    for e, r in enumerate(rbar):
+        nu = math.sqrt(max(1e-16, 1.0 - min(r, 1.0) ** 2))
+        pbar_table(nu, nmax, mmax, p, pt, sdp)
+        out[:, e] = p[g.m, g.n] / nu
+    return out
+
+
+class FiniteStateInflow:
+    """States, matrices and mass flow of one rotor's inflow (dimensionless)."""
+
+    def __init__(self, n_order: int = 12, max_harmonic: int | None = None,
+                 loading_filter: str = "half_last", mass_flow: str = "peters_he",
+                 history_revs: float = 4.0, history_size: int = 256):
+        if loading_filter not in LOADING_FILTERS:
+            raise ValueError(f"loading_filter {loading_filter!r} is not one of {LOADING_FILTERS}")
+        if mass_flow not in MASS_FLOWS:
+            raise ValueError(f"mass_flow {mass_flow!r} is not one of {MASS_FLOWS}")
+        # "peters_he": V for every state but (0,1) (DESIGN.md §5.3; V = 2λ_m in hover: the
+        # perturbation mass flow). "uniform": V_T for every state, the linear theory about the
+        # total mass flow, which is what the classical uniform-disk profile w0[1 + z/√(R²+z²)]
+        # and the exact linearised-momentum reference assume.
+        self.mass_flow = mass_flow
+        self.n_order = int(n_order)
+        self.groups = mx.make_groups(self.n_order, max_harmonic)
+        self.mmax = max(int(g.m.max()) for g in self.groups if g.size)
+        self.kb = self.n_order + 3          # basis index k = 0 … N+2 (Ψ reaches n+1 = N+2)
+        self.ph = tuple(g.subset(g.odd) for g in self.groups)
+        self.odd_idx = tuple(np.nonzero(g.odd)[0] for g in self.groups)
+        self.gamma = tuple(mx.gamma_matrix(g) for g in self.groups)
+        self.mass = tuple(mx.mass_matrix(g, gm) for g, gm in zip(self.groups, self.gamma))
+        damp = tuple(mx.damping_matrix(g) for g in self.groups)
+        self.b_morillo = tuple(np.linalg.solve(m, d) for m, d in zip(self.mass, damp))
+        self.k_ph = tuple(mx.k_peters_he(g) for g in self.ph)
+        self.k_adj = tuple(mx.k_adjoint(g) for g in self.groups)
+        self.sigma_zeta = tuple(mx.psi_coefficients(g) for g in self.groups)
+        self.filter = self._filter_weights(loading_filter)
+        self.i01 = self.groups[0].index(0, 1)
+        # states
+        self.alpha = tuple(np.zeros(g.size) for g in self.ph)
+        self.a = tuple(np.zeros(g.size) for g in self.groups)
+        self.tau_hat = tuple(np.zeros(g.size) for g in self.groups)
+        # flow
+        self.mu, self.lambda_f, self.chi_override = 0.0, 0.0, None
+        self.lambda_m, self.v_t, self.v_m, self.chi = 0.0, V_FLOOR, V_FLOOR, 0.0
+        self._x_built = None
+        self._rebuild(0.0)
+        self.t = 0.0
+        self.history_revs, self.history_size = float(history_revs), int(history_size)
+        self.hist_t = np.zeros(self.history_size)
+        self.hist = np.zeros((self.history_size, 6, 2, self.mmax + 1, self.kb))
+        self.hist_head, self.hist_count, self._last_push = 0, 0, -np.inf
+
+    # ---------------------------------------------------------------- set-up
+    def _filter_weights(self, kind):
+        """Loading filter: ``half_last`` halves τ of the highest odd polynomial of each harmonic
+        that has two or more odd states, i.e. the mean of two successive truncations (an Euler
+        step on the alternating Legendre series of a loading with a rim discontinuity: the
+        uniform disk's centre value then converges like N^(−3/2) instead of oscillating ±N^(−1/2)).
+        τ_1^0 is never touched, so momentum theory holds exactly."""
+        out = []
+        for g in self.groups:
+            w = np.ones(g.size)
+            if kind == "half_last":
+                for m in np.unique(g.m):
+                    odd = np.nonzero((g.m == m) & g.odd)[0]
+                    if odd.size >= 2:
+                        w[odd[np.argmax(g.n[odd])]] = 0.5
+            out.append(w)
+        return tuple(out)
+
+    @property
+    def n_states(self) -> int:
+        return sum(g.size for g in self.groups)
+
+    def _rebuild(self, x):
+        """L̃, L and everything derived from them for skew parameter X = tan(χ/2)."""
+        self._x_built = x
+        self.lt = tuple(mx.l_matrix(g, x, gm) for g, gm in zip(self.groups, self.gamma))
+        # C = L̃⁻¹ M (solve, never invert M: INFLOW-APPENDIX.md §5)
+        self.c_morillo = tuple(np.linalg.solve(lt, m) for lt, m in zip(self.lt, self.mass))
+        lph = tuple(lt[np.ix_(i, i)] for lt, i in zip(self.lt, self.odd_idx))
+        self.c_ph = tuple(np.linalg.solve(l, np.eye(l.shape[0])) for l in lph)
+        self.b_ph = tuple(np.diag(1.0 / k) for k in self.k_ph)
+        # quasi-steady adjoint Δ = M⁻¹ L̃ K L̃⁻¹ M a (INFLOW-APPENDIX.md §8)
+        self.e_adj = tuple(np.linalg.solve(m, lt @ (k[:, None] * c)) for m, lt, k, c in
+                           zip(self.mass, self.lt, self.k_adj, self.c_morillo))
+        self.rho = []
+        for b, c in zip(self.b_morillo + self.b_ph, self.c_morillo + self.c_ph):
+            self.rho.append(float(np.max(np.abs(np.linalg.eigvals(b @ c)))) if b.size else 0.0)
+
+    # ---------------------------------------------------------------- loading
+    def tau_from_blades(self, lift_bar, rbar, drbar, psi):
+        """τ̂ = ½τ, filtered, from blade lift (DESIGN.md §5.3):
+        τ_n^0 = (1/2π) Σ_q ∫ L̄_q φ_n^0 dr̄, τ_n^mc,ms = (1/π) Σ_q ∫ L̄_q φ_n^m {cos, sin} mψ_q dr̄,
+        L̄ = L/(ρΩ²R³). lift_bar[blade, element], rbar[element], drbar[element], psi[blade]
+        (wind-frame azimuths)."""
+        out = []
+        for g, w in zip(self.groups, self.filter):
+            phi = shape_functions(g, rbar)                     # [state, element]
+            radial = phi @ (np.asarray(lift_bar).T * drbar[:, None])   # [state, blade]
+            trig = np.cos(np.outer(g.m, psi)) if g.kind == "cos" else np.sin(np.outer(g.m, psi))
+            fac = np.where(g.m == 0, 1 / (2 * math.pi), 1 / math.pi)
+            tau = fac * np.sum(radial * trig, axis=1)
+            tau[~g.odd] = 0.0
+            out.append(0.5 * w * tau)
+        return tuple(out)
+
+    def tau_from_pressure(self, dp_bar, n_r: int = 64, n_psi: int = 64):
+        """τ̂ for a continuous pressure jump ΔP̄(r̄, ψ) = ΔP/(ρΩ²R²) (vectorised callable), by
+        Gauss-Legendre in ν (r dr = −ν dν removes the rim singularity of φ) and the trapezoidal
+        rule in ψ: Σ_q L_q g(ψ_q) → ∫ ΔP r g(ψ) dψ."""
+        x, wx = np.polynomial.legendre.leggauss(n_r)
+        nu = 0.5 * (x + 1.0)
+        wnu = 0.5 * wx
+        rbar = np.sqrt(1.0 - nu ** 2)
+        psi = 2 * math.pi * np.arange(n_psi) / n_psi
+        dp = np.asarray(dp_bar(rbar[:, None], psi[None, :]), float) * np.ones((n_r, n_psi))
+        # ∫₀¹ L φ dr̄ with L = ΔP r dψ: φ r dr = P̄/ν · ν dν = P̄ dν
+        # ∫₀¹ L φ dr̄ with L = ΔP̄ r̄ dψ and dr̄ = (ν/r̄) dν; each ψ sample acts as one "blade"
+        lift = dp.T * (2 * math.pi / n_psi) * rbar[None, :]
+        return self.tau_from_blades(lift, rbar, wnu * nu / rbar, psi)
+
+    # ---------------------------------------------------------------- mass flow
+    def set_flow(self, mu: float, lambda_f: float, chi_override: float | None = None):
+        """Free stream in W: μ = in-plane, λ_f = through the disk toward −z (both /ΩR)."""
+        if not (math.isfinite(mu) and math.isfinite(lambda_f)) or mu < 0:
+            raise ValueError(f"flow condition must be finite with mu >= 0, got mu={mu}, lambda_f={lambda_f}")
+        if chi_override is not None and not 0.0 <= chi_override <= CHI_MAX:
+            raise ValueError(f"wake skew must be within 0..{math.degrees(CHI_MAX):.0f} deg, "
+                             f"got {math.degrees(chi_override):.2f} deg")
+        self.mu, self.lambda_f, self.chi_override = float(mu), float(lambda_f), chi_override
+
+    def _update_mass_flow(self, lambda_m):
+        lam = self.lambda_f + lambda_m
+        if lam < -1e-12 and self.chi_override is None:
+            raise InflowRangeError(
+                f"reverse flow through the disk (lambda_f + lambda_m = {lam:.4g} < 0): the windmill/"
+                "vortex-ring state is outside the finite-state wake model")
+        lam = max(lam, 0.0)
+        self.lambda_m = lambda_m
+        self.v_t = max(math.hypot(self.mu, lam), V_FLOOR)
+        self.v_m = max((self.mu ** 2 + lam * (lam + lambda_m)) / self.v_t, V_FLOOR)
+        chi = self.chi_override if self.chi_override is not None else math.atan2(self.mu, lam)
+        self.chi = min(chi, CHI_MAX)
+        x = math.tan(self.chi / 2)
+        if abs(x - self._x_built) > 1e-6:
+            self._rebuild(x)
+
+    def _vvec(self, g, i01=None):
+        v = np.full(g.size, self.v_m if self.mass_flow == "peters_he" else self.v_t)
+        if i01 is not None:
+            v[i01] = self.v_t
+        return v
+
+    # ---------------------------------------------------------------- dynamics
+    def lambda_m_from_states(self) -> float:
+        """λ_m = (2/√3)(L⁻¹α)_(0,1) (DESIGN.md §5.3)."""
+        return (2 / math.sqrt(3)) * float(self.c_ph[0][0] @ self.alpha[0])
+
+    def step(self, dt_bar: float, tau_hat):
+        """Advance both state sets by dt̄ = Ω dt with τ̂ held; V frozen over the step."""
+        self.tau_hat = tuple(np.asarray(t, float) for t in tau_hat)
+        self._update_mass_flow(self.lambda_m_from_states())
+        vmax = max(self.v_t, self.v_m if self.mass_flow == "peters_he" else self.v_t)
+        systems = ((self.alpha[0], self.b_ph[0], self.c_ph[0], self.tau_hat[0][self.odd_idx[0]],
+                    self._vvec(self.ph[0], 0), self.rho[2]),
+                   (self.alpha[1], self.b_ph[1], self.c_ph[1], self.tau_hat[1][self.odd_idx[1]],
+                    self._vvec(self.ph[1]), self.rho[3]),
+                   (self.a[0], self.b_morillo[0], self.c_morillo[0], self.tau_hat[0],
+                    self._vvec(self.groups[0], self.i01), self.rho[0]),
+                   (self.a[1], self.b_morillo[1], self.c_morillo[1], self.tau_hat[1],
+                    self._vvec(self.groups[1]), self.rho[1]))
+        for x, b, c, rhs, v, rho in systems:
+            if x.size:
+                nsub = max(1, int(math.ceil(rho * vmax * dt_bar / 2.0)))
+                rk4_linear(x, b, c, rhs, v, dt_bar, nsub)
+        self.t += dt_bar
+        self.push_history()
+
+    def set_steady(self, tau_hat):
+        """Steady solution for the given τ̂: λ_m from Glauert (exact for any truncation), then
+        α = L V⁻¹ τ̂ and a = M⁻¹ L̃ V⁻¹ τ̂ (INFLOW-APPENDIX.md §7)."""
+        self.tau_hat = tuple(np.asarray(t, float) for t in tau_hat)
+        ct = 4 / math.sqrt(3) * self.tau_hat[0][self.i01]   # τ̂_1^0 = (√3/4) C_T
+        lm = glauert_lambda_m(ct, self.mu, self.lambda_f)
+        self._update_mass_flow(lm)
+        for k, (g, i) in enumerate(zip(self.groups, self.odd_idx)):
+            v = self._vvec(g, self.i01 if k == 0 else None)
+            y = self.tau_hat[k] / v
+            self.a[k][:] = np.linalg.solve(self.mass[k], self.lt[k] @ y)
+            lph = self.lt[k][np.ix_(i, i)]
+            self.alpha[k][:] = lph @ y[i]
+        self.reset_history()
+
+    # ---------------------------------------------------------------- outputs
+    def disk_inflow(self, rbar, psi) -> np.ndarray:
+        """Peters-He λ(r̄, ψ) = Σ φ_j^r [α cos rψ + β sin rψ] (DESIGN.md §5.3), positive toward −z.
+        rbar[...], psi[...] broadcast together; ψ in W."""
+        rbar, psi = np.broadcast_arrays(np.asarray(rbar, float), np.asarray(psi, float))
+        out = np.zeros(rbar.size)
+        for g, al in zip(self.ph, self.alpha):
+            if g.size == 0:
+                continue
+            phi = shape_functions(g, rbar.ravel())
+            trig = np.cos(np.outer(g.m, psi.ravel())) if g.kind == "cos" else np.sin(np.outer(g.m, psi.ravel()))
+            out += np.sum(al[:, None] * phi * trig, axis=0)
+        return out.reshape(rbar.shape)
+
+    def coefficients(self) -> np.ndarray:
+        """Field coefficients now, layout [set, group, m, k] (group 0 cos, 1 sin); sets:
+        0 a (value, v_z), 1 Ψ-combined a (gradient), 2 Δ, 3 Ψ-combined Δ, 4 p = τ̂/V (pressure
+        potential of the linearised momentum equation), 5 K p (adjoint pressure)."""
+        out = np.zeros((6, 2, self.mmax + 1, self.kb))
+        for gi, g in enumerate(self.groups):
+            if g.size == 0:
+                continue
+            sig, zet = self.sigma_zeta[gi]
+            delta = self.e_adj[gi] @ self.a[gi]
+            p = self.tau_hat[gi] / self._vvec(g, self.i01 if gi == 0 else None)
+            for si, vec in ((0, self.a[gi]), (2, delta), (4, p), (5, self.k_adj[gi] * p)):
+                np.add.at(out[si, gi], (g.m, g.n), vec)
+            for si, vec in ((1, self.a[gi]), (3, delta)):
+                np.add.at(out[si, gi], (g.m, g.n + 1), sig * vec)
+                np.add.at(out[si, gi], (g.m, g.n - 1), zet * vec)
+        return out
+
+    def reset_history(self):
+        self.hist_count, self.hist_head, self._last_push = 0, 0, -np.inf
+        self.push_history()
+
+    def push_history(self):
+        """Ring buffer of coefficient snapshots for the delayed terms of Fei's formula: one
+        snapshot per history_revs·2π/history_size of t̄ (older delays clamp to the oldest)."""
+        interval = self.history_revs * 2 * math.pi / self.history_size
+        if self.hist_count and self.t - self._last_push < interval:
+            # overwrite the newest snapshot so the buffer always ends at "now"
+            slot = (self.hist_head + self.hist_count - 1) % self.history_size
+        else:
+            if self.hist_count < self.history_size:
+                slot = (self.hist_head + self.hist_count) % self.history_size
+                self.hist_count += 1
+            else:
+                slot = self.hist_head
+                self.hist_head = (self.hist_head + 1) % self.history_size
+            self._last_push = self.t
+        self.hist_t[slot] = self.t
+        self.hist[slot] = self.coefficients()
+
+
+def glauert_lambda_m(ct: float, mu: float, lambda_f: float) -> float:
+    """Solve λ_m = C_T / (2√(μ² + (λ_f+λ_m)²)) (Glauert) by Newton from momentum-theory start."""
+    if ct == 0.0:
+        return 0.0
+    lm = math.copysign(math.sqrt(abs(ct) / 2), ct) if mu == 0 and lambda_f == 0 else ct / (2 * max(math.hypot(mu, lambda_f), 1e-3))
+    for _ in range(100):
+        vt = math.hypot(mu, lambda_f + lm)
+        f = 2 * lm * vt - ct
+        df = 2 * vt + 2 * lm * (lambda_f + lm) / max(vt, 1e-300)
+        step = f / df
+        lm -= step
+        if abs(step) < 1e-15 * max(1.0, abs(lm)):
+            break
+    return lm
