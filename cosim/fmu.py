@@ -284,7 +284,7 @@ class FmuComponent(Component):
 
     # ----- FMI calls ------------------------------------------------------------------------
     def _log(self, env, instance, status, category, message):
-        text = message.decode("utf-8", "replace") if message else ""
+        text = " ".join((message.decode("utf-8", "replace") if message else "").split())
         self._messages.append(f"[{_STATUS[status] if 0 <= status < 6 else status}] {text}")
 
     def _error(self, what: str, exc=None) -> FmuError:
@@ -326,7 +326,7 @@ class FmuComponent(Component):
             pass
         self._callbacks = cb
         try:
-            self._fmu.instantiate(callbacks=cb, loggingOn=False)
+            self._fmu.instantiate(callbacks=cb, loggingOn=True)
         except Exception as exc:
             self._fmu = None
             raise self._error(f"fmi2Instantiate with GUID {md.guid} from its modelDescription.xml "
