@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 
@@ -104,6 +105,13 @@ def check_geometry(p: dict, key: str) -> None:
     if p["airfoil_r"] and (p["airfoil_r"][0] != 0.0 or
                            any(b <= a for a, b in zip(p["airfoil_r"], p["airfoil_r"][1:]))):
         raise ScenarioError("airfoil_r must start at 0 and increase", key=f"{key}.airfoil_r")
+    base = Path(p["base_dir"]) if p["base_dir"] else None
+    for k, name in enumerate(p["airfoils"] or [p["airfoil"]]):
+        path = Path(name) if (base is None or Path(name).is_absolute()) else base / name
+        if name.lower() not in BUILTIN and not path.is_file():
+            where = f"{key}.airfoils[{k}]" if p["airfoils"] else f"{key}.airfoil"
+            raise ScenarioError(f"unknown airfoil {name!r}: not one of {', '.join(BUILTIN)} "
+                                f"and no such .c81 file", key=where)
     if len([k for k in ("rpm", "tip_speed", "tip_mach") if p[k]]) != 1:
         raise ScenarioError("give exactly one positive rotor speed: rpm, tip_speed or tip_mach",
                             key=f"{key}.rpm")

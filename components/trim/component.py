@@ -63,7 +63,8 @@ class Trim(Component):
     }
 
     def setup(self, params):
-        p = self.p = validate(params, self.params_schema, key=self.name)
+        given = {k: v for k, v in params.items() if v is not None}   # None: the default (off)
+        p = self.p = validate(given, self.params_schema, key=self.name)
         rotors = p["rotors"]
         if not rotors:
             raise ScenarioError("list at least one rotor", key=f"{self.name}.rotors")
