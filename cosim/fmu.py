@@ -230,6 +230,7 @@ class FmuComponent(Component):
         self._groups = {g.name: g for g in groups}
         self._fmi_parameters = self._parameter_values(md, dict(params.get("parameters") or {}))
         self._fmu = None
+        self._failed, self._failed_status = None, None   # the call that returned error/fatal
         self._messages: deque = deque(maxlen=20)
         self._saved_states: dict[int, object] = {}
         declared = [g for g in groups if g.causality != "parameter" or g.fmi_base.isidentifier()]
@@ -296,9 +297,13 @@ class FmuComponent(Component):
 
     def _call(self, what: str, fn, *args):
         from fmpy.fmi1 import FMICallException
+        if self._failed is not None:
+            raise FmuError(f"{self.label}: not usable after {self._failed}")
         try:
             return fn(*args)
         except FMICallException as exc:
+            self._failed = f"{what} returned {_STATUS[exc.status]}" if 0 <= exc.status < 6 else what
+            self._failed_status = exc.status
             raise self._error(what, exc) from None
 
     def _open(self) -> None:
@@ -377,20 +382,25 @@ class FmuComponent(Component):
         self._read()
 
     def terminate(self) -> None:
+        """fmi2Terminate and fmi2FreeInstance, as far as the FMU's state allows (FMI 2.0
+        §4.2.4): after fmi2Error only fmi2FreeInstance, after fmi2Fatal no call at all."""
         fmu, self._fmu = self._fmu, None
-        if fmu is not None:
-            for state in self._saved_states.values():
+        if fmu is not None and self._failed_status != 4:
+            if self._failed is None:
+                for state in self._saved_states.values():
+                    try:
+                        fmu.freeFMUstate(state)
+                    except Exception:
+                        pass
                 try:
-                    fmu.freeFMUstate(state)
+                    fmu.terminate()
                 except Exception:
-                    pass
+                    pass   # terminate must not hide the first error
             self._saved_states.clear()
             try:
-                fmu.terminate()
-            except Exception:
-                pass   # terminate must not hide the first error (the FMU may be in error state)
-            try:
-                fmu.freeInstance()
+                # fmi2FreeInstance only: fmpy's freeInstance() would also dlclose the library, and
+                # unloading a pythonfmu binary while Python runs crashes the interpreter later
+                fmu.fmi2FreeInstance(fmu.component)
             except Exception:
                 pass
         if getattr(self, "_unzip_dir", None):

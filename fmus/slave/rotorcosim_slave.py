@@ -73,6 +73,9 @@ class RotorcosimSlave(Fmi2Slave):
         self.params = copy.deepcopy(self.spec["params"])
         self.start_time = 0.0
         self.params_changed = False
+        self.in_initialization = False
+        self.initialization_stale = True
+        self.before_initialize = None   # component state before its first initialize()
         self.set_names = set()
         self.refs = []           # value reference -> ("param", key, index, kind) | ("var", name, flat index)
         self.component = self._make_component(self.params)
@@ -133,6 +136,9 @@ class RotorcosimSlave(Fmi2Slave):
         out = []
         for vr in vrs:
             ref = self.refs[vr]
+            if ref[0] == "var" and self.in_initialization and self.initialization_stale and \
+                    self.component.variable(ref[1]).causality in ("output", "local"):
+                self._initialize_component()
             if ref[0] == "var":
                 out.append(float(self.component.values[ref[1]].flat[ref[2]]))
             else:
@@ -143,6 +149,7 @@ class RotorcosimSlave(Fmi2Slave):
     def _set(self, vrs, values):
         for vr, value in zip(vrs, values):
             ref = self.refs[vr]
+            self.initialization_stale = True
             if ref[0] == "var":
                 self.component.values[ref[1]].flat[ref[2]] = value
                 self.set_names.add(ref[1])
@@ -182,10 +189,36 @@ class RotorcosimSlave(Fmi2Slave):
     def setup_experiment(self, start_time, stop_time=None, tolerance=None):
         self.start_time = float(start_time)
 
+    def enter_initialization_mode(self):
+        self.in_initialization = True
+        self.initialization_stale = True
+
     def exit_initialization_mode(self):
+        if self.initialization_stale:
+            self._initialize_component()
+        self.in_initialization = False
+        self.before_initialize = None
+
+    def _initialize_component(self):
+        """Run ``Component.initialize`` on the current inputs and parameters.
+
+        In initialization mode a master may read outputs (FMI 2.0 §4.2.4: the initial unknowns)
+        and set inputs again, several times. Each time the component restarts from its state
+        before initialization, so that in the end ``initialize`` has acted once, on the final
+        inputs, as in the in-process run."""
         if self.params_changed:
             self._rebuild()
+            self.before_initialize = None
+        if self.before_initialize is None:
+            self.before_initialize = self.component.get_state()
+        else:
+            keep = {v.name: self.component.values[v.name].copy() for v in self.component.variables
+                    if v.causality in ("input", "parameter")}
+            self.component.set_state(self.before_initialize)
+            for name, value in keep.items():
+                self.component.values[name][...] = value
         self.component.initialize(self.start_time)
+        self.initialization_stale = False
 
     def _rebuild(self):
         old, new = self.component, self._make_component(self.params)

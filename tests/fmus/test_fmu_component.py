@@ -114,7 +114,9 @@ def test_structural_parameter_that_changes_shapes_is_refused(tmp_path):
     with pytest.raises(FmuError, match=r"fmi2ExitInitializationMode returned fmi2(Error|Fatal)"
                                        r".*change the component's variables"):
         bigger.initialize(0.0)
-    bigger.terminate()
+    with pytest.raises(FmuError, match="not usable after fmi2ExitInitializationMode returned"):
+        bigger.step(0.0, 0.01)
+    bigger.terminate()   # after fmi2Fatal no FMI call is made (FMI 2.0 §2.1.3)
 
 
 def test_unknown_parameter_and_variable_names_are_clear_errors(tmp_path):
