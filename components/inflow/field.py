@@ -183,6 +183,7 @@ def field_lambda(model, pts_w: np.ndarray, zlift: float = 0.25,
     if not zlift >= 0:
         raise ValueError(f"zlift must be >= 0, got {zlift}")
     lu, lw = (LIFT_U, LIFT_W) if n_lift is None else _gl01(n_lift)
+    model.sync_history()
     nb = model.kb - 1
     kh, imh = model_tables(model)
     out = np.empty_like(pts)

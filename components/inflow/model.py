@@ -12,7 +12,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+from scipy.linalg import expm
 
 from . import matrices as mx
 from .special import pbar_table
@@ -25,38 +25,6 @@ MASS_FLOWS = ("peters_he", "uniform")
 
 class InflowRangeError(ValueError):
     """A flow condition outside the model's validity (windmill / vortex-ring state)."""
-
-
-@njit(cache=True)
-def rk4_linear(x, b, c, rhs, v, dt, nsub):
-    """Advance x' = B (rhs − v ∘ (C x)) by dt with nsub classical RK4 sub-steps.
-    Layouts: x[n] (updated in place), b[n, n], c[n, n], rhs[n], v[n]."""
-    n = x.shape[0]
-    h = dt / nsub
-    k = np.empty((4, n))
-    y = np.empty(n)
-    w = np.empty(n)
-    for _ in range(nsub):
-        for st in range(4):
-            if st == 0:
-                for i in range(n):
-                    y[i] = x[i]
-            else:
-                f = 0.5 * h if st < 3 else h
-                for i in range(n):
-                    y[i] = x[i] + f * k[st - 1, i]
-            for i in range(n):
-                acc = 0.0
-                for j in range(n):
-                    acc += c[i, j] * y[j]
-                w[i] = rhs[i] - v[i] * acc
-            for i in range(n):
-                acc = 0.0
-                for j in range(n):
-                    acc += b[i, j] * w[j]
-                k[st, i] = acc
-        for i in range(n):
-            x[i] += h / 6.0 * (k[0, i] + 2.0 * k[1, i] + 2.0 * k[2, i] + k[3, i])
 
 
 def shape_functions(g: mx.Group, rbar: np.ndarray) -> np.ndarray:
@@ -153,9 +121,9 @@ class FiniteStateInflow:
         # quasi-steady adjoint Δ = M⁻¹ L̃ K L̃⁻¹ M a (INFLOW-APPENDIX.md §8)
         self.e_adj = tuple(np.linalg.solve(m, lt @ (k[:, None] * c)) for m, lt, k, c in
                            zip(self.mass, self.lt, self.k_adj, self.c_morillo))
-        self.rho = []
-        for b, c in zip(self.b_morillo + self.b_ph, self.c_morillo + self.c_ph):
-            self.rho.append(float(np.max(np.abs(np.linalg.eigvals(b @ c)))) if b.size else 0.0)
+        # C⁻¹ for the exact steady state x_ss = C⁻¹(τ̂/V): M⁻¹L̃ (Morillo), L (Peters-He)
+        self.cinv = (lph[0], lph[1], *(np.linalg.solve(m, lt) for m, lt in zip(self.mass, self.lt)))
+        self._prop = None
 
     # ---------------------------------------------------------------- loading
     def tau_from_blades(self, lift_bar, rbar, drbar, psi):
@@ -164,8 +132,8 @@ class FiniteStateInflow:
         L̄ = L/(ρΩ²R³). lift_bar[blade, element], rbar[element], drbar[element], psi[blade]
         (wind-frame azimuths)."""
         out = []
-        for g, w in zip(self.groups, self.filter):
-            phi = shape_functions(g, rbar)                     # [state, element]
+        for gi, (g, w) in enumerate(zip(self.groups, self.filter)):
+            phi = self._phi(gi, rbar, g)                       # [state, element]
             radial = phi @ (np.asarray(lift_bar).T * drbar[:, None])   # [state, blade]
             trig = np.cos(np.outer(g.m, psi)) if g.kind == "cos" else np.sin(np.outer(g.m, psi))
             fac = np.where(g.m == 0, 1 / (2 * math.pi), 1 / math.pi)
@@ -188,6 +156,17 @@ class FiniteStateInflow:
         # ∫₀¹ L φ dr̄ with L = ΔP̄ r̄ dψ and dr̄ = (ν/r̄) dν; each ψ sample acts as one "blade"
         lift = dp.T * (2 * math.pi / n_psi) * rbar[None, :]
         return self.tau_from_blades(lift, rbar, wnu * nu / rbar, psi)
+
+    def _phi(self, gi, rbar, g):
+        """Shape functions, cached for the last radial stations of each group (they rarely change)."""
+        rbar = np.asarray(rbar, float)
+        cache = self.__dict__.setdefault("_phi_cache", {})
+        key = (gi, rbar.shape, rbar.tobytes())
+        if key not in cache:
+            if len(cache) > 8:
+                cache.clear()
+            cache[key] = shape_functions(g, rbar.ravel())
+        return cache[key]
 
     # ---------------------------------------------------------------- mass flow
     def set_flow(self, mu: float, lambda_f: float, chi_override: float | None = None):
@@ -226,23 +205,33 @@ class FiniteStateInflow:
         """λ_m = (2/√3)(L⁻¹α)_(0,1) (DESIGN.md §5.3)."""
         return (2 / math.sqrt(3)) * float(self.c_ph[0][0] @ self.alpha[0])
 
+    V_REBUILD = 0.02   # relative change of V that triggers a new propagator
+
     def step(self, dt_bar: float, tau_hat):
-        """Advance both state sets by dt̄ = Ω dt with τ̂ held; V frozen over the step."""
+        """Advance both state sets by dt̄ = Ω dt with τ̂ held (zero-order hold):
+        x ← x_ss + Φ (x − x_ss), Φ = expm(−B diag(V) C dt̄), x_ss = C⁻¹(τ̂/V) for
+        ẋ = B(τ̂ − V∘(C x)) (B = K⁻¹, C = L⁻¹ for Peters-He; B = M⁻¹D, C = L̃⁻¹M for Morillo).
+        x_ss uses the current V, so steady states are exact; Φ is rebuilt when V moves by more
+        than V_REBUILD (2 %) or dt̄ or χ changes, so transient rates are within 2 %."""
         self.tau_hat = tuple(np.asarray(t, float) for t in tau_hat)
+        if self.t + dt_bar - self._last_push >= self.history_revs * 2 * math.pi / self.history_size:
+            self.sync_history()     # the newest snapshot is about to become history
         self._update_mass_flow(self.lambda_m_from_states())
-        vmax = max(self.v_t, self.v_m if self.mass_flow == "peters_he" else self.v_t)
-        systems = ((self.alpha[0], self.b_ph[0], self.c_ph[0], self.tau_hat[0][self.odd_idx[0]],
-                    self._vvec(self.ph[0], 0), self.rho[2]),
-                   (self.alpha[1], self.b_ph[1], self.c_ph[1], self.tau_hat[1][self.odd_idx[1]],
-                    self._vvec(self.ph[1]), self.rho[3]),
-                   (self.a[0], self.b_morillo[0], self.c_morillo[0], self.tau_hat[0],
-                    self._vvec(self.groups[0], self.i01), self.rho[0]),
-                   (self.a[1], self.b_morillo[1], self.c_morillo[1], self.tau_hat[1],
-                    self._vvec(self.groups[1]), self.rho[1]))
-        for x, b, c, rhs, v, rho in systems:
+        vv = (self._vvec(self.ph[0], 0), self._vvec(self.ph[1]),
+              self._vvec(self.groups[0], self.i01), self._vvec(self.groups[1]))
+        pr = self._prop
+        if (pr is None or pr[0] != dt_bar or pr[1] != self._x_built or
+                abs(pr[2] - self.v_t) > self.V_REBUILD * pr[2] or
+                abs(pr[3] - self.v_m) > self.V_REBUILD * pr[3]):
+            phis = tuple(expm(-dt_bar * (b @ (v[:, None] * c))) if v.size else np.zeros((0, 0))
+                         for b, c, v in zip(self.b_ph + self.b_morillo, self.c_ph + self.c_morillo, vv))
+            self._prop = pr = (dt_bar, self._x_built, self.v_t, self.v_m, phis)
+        rhs = (self.tau_hat[0][self.odd_idx[0]], self.tau_hat[1][self.odd_idx[1]],
+               self.tau_hat[0], self.tau_hat[1])
+        for x, ci, phi, r, v in zip(self.alpha + self.a, self.cinv, pr[4], rhs, vv):
             if x.size:
-                nsub = max(1, int(math.ceil(rho * vmax * dt_bar / 2.0)))
-                rk4_linear(x, b, c, rhs, v, dt_bar, nsub)
+                xss = ci @ (r / v)
+                x[:] = xss + phi @ (x - xss)
         self.t += dt_bar
         self.push_history()
 
@@ -267,10 +256,10 @@ class FiniteStateInflow:
         rbar[...], psi[...] broadcast together; ψ in W."""
         rbar, psi = np.broadcast_arrays(np.asarray(rbar, float), np.asarray(psi, float))
         out = np.zeros(rbar.size)
-        for g, al in zip(self.ph, self.alpha):
+        for gi, (g, al) in enumerate(zip(self.ph, self.alpha)):
             if g.size == 0:
                 continue
-            phi = shape_functions(g, rbar.ravel())
+            phi = self._phi(gi + 2, rbar.ravel(), g)
             trig = np.cos(np.outer(g.m, psi.ravel())) if g.kind == "cos" else np.sin(np.outer(g.m, psi.ravel()))
             out += np.sum(al[:, None] * phi * trig, axis=0)
         return out.reshape(rbar.shape)
@@ -313,7 +302,14 @@ class FiniteStateInflow:
                 self.hist_head = (self.hist_head + 1) % self.history_size
             self._last_push = self.t
         self.hist_t[slot] = self.t
-        self.hist[slot] = self.coefficients()
+        self._dirty_slot = slot     # coefficients filled in lazily (sync_history) when the field is read
+
+    def sync_history(self):
+        """Fill the newest snapshot with the current coefficients (before a field evaluation)."""
+        slot = getattr(self, "_dirty_slot", None)
+        if slot is not None:
+            self.hist[slot] = self.coefficients()
+            self._dirty_slot = None
 
 
 def glauert_lambda_m(ct: float, mu: float, lambda_f: float) -> float:

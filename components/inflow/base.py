@@ -1,0 +1,152 @@
+"""What the rotor inflow and the actuator disk share: frames (hub H ↔ mirrored ↔ wind W,
+DESIGN.md §4), probe sets, field evaluation in SI units, parameter schema entries."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from cosim.component import Component, ComponentError, Variable
+from cosim.schema import Field
+
+from .field import field_lambda
+from .model import CHI_MAX, FiniteStateInflow, InflowRangeError
+
+
+def _check_probes(value):
+    if not isinstance(value, dict):
+        return "probes must be a table {name = [n_blades, n_elements]}"
+    for k, v in value.items():
+        if not str(k).isidentifier():
+            return f"probe set name {k!r} must be an identifier"
+        if (not isinstance(v, list) or len(v) != 2 or
+                not all(isinstance(i, int) and not isinstance(i, bool) and i >= 1 for i in v)):
+            return f"probe set {k!r}: give [n_blades, n_elements] as two positive integers, got {v!r}"
+    return None
+
+
+def _check_skew(value):
+    if value is None:
+        return None
+    if not isinstance(value, (int, float)) or not 0.0 <= value <= math.degrees(CHI_MAX):
+        return f"wake_skew_deg must be a number in 0..{math.degrees(CHI_MAX):.0f}, got {value!r}"
+    return None
+
+
+COMMON_SCHEMA = {
+    "radius": Field(float, unit="m", positive=True, doc="rotor tip radius"),
+    "n_order": Field(int, default=13, minimum=1, maximum=20,
+                     doc="polynomial order N: odd states n <= N, even n <= N+1 (Morillo)"),
+    "max_harmonic": Field(int, default=None, minimum=0,
+                          doc="highest harmonic M (default N-1)"),
+    "rotation": Field(int, default=1, choices=(1, -1),
+                      doc="+1 counter-clockwise seen from the thrust side, -1 clockwise"),
+    "wake_skew_deg": Field(float, default=None, check=_check_skew,
+                           doc="prescribed wake skew angle (deg) instead of the flow's"),
+    "probes": Field(dict, default={}, check=_check_probes,
+                    doc="probe sets {name = [n_blades, n_elements]} of other rotors' elements"),
+    "z_lift": Field(float, default=1.0, minimum=0.0,
+                    doc="near-plane lift height / R (exact pressure integral below it)"),
+    "loading_filter": Field(str, default="half_last", choices=("half_last", "none"),
+                            doc="filter of the highest polynomial of the loading"),
+}
+
+
+class InflowBase(Component):
+    """Shared machinery; subclasses declare their own inputs and set loading and flow."""
+
+    default_mass_flow = "peters_he"
+
+    def _model_from_params(self, params):
+        if params.get("max_harmonic") is not None and params["max_harmonic"] > params.get("n_order", 13) - 1:
+            raise ComponentError(f"{self.name}: max_harmonic must be <= n_order - 1 = "
+                                 f"{params.get('n_order', 13) - 1}, got {params['max_harmonic']}")
+        return FiniteStateInflow(int(params.get("n_order", 13)), params.get("max_harmonic"),
+                                 params.get("loading_filter", "half_last"),
+                                 params.get("mass_flow", self.default_mass_flow))
+
+    def _probe_variables(self, params):
+        out = []
+        for name, (nb, ne) in dict(params.get("probes", {})).items():
+            out.append(Variable(f"probe_{name}_x_b", "input", "m", (nb, ne, 3),
+                                f"probe set {name}: points [blade, element, xyz] in B"))
+            out.append(Variable(f"v_probe_{name}_b", "output", "m/s", (nb, ne, 3),
+                                f"velocity induced by this rotor at probe set {name}, in B",
+                                group="probes"))
+        return out
+
+    def _state_variables(self, model):
+        n = sum(g.size for g in model.ph) + model.n_states
+        return [Variable("states", "output", "1", (n,),
+                         "Peters-He α (cos, sin) then Morillo a (cos, sin), /ΩR", group="states"),
+                Variable("lambda_m", "output", "1", (), "mean inflow λ_m (/ΩR)", summary=True),
+                Variable("chi", "output", "rad", (), "wake skew angle χ", summary=True),
+                Variable("ct", "output", "1", (), "thrust coefficient C_T", summary=True)]
+
+    # ------------------------------------------------------------- frames
+    def _set_frame(self, x_hub_b, r_bh, v_air_b, omega_r):
+        """Hub pose and free stream → (μ, λ_f, β): β is the azimuth of the wind frame's x axis
+        in the (mirrored) hub frame."""
+        self.x_hub_b = np.asarray(x_hub_b, float).copy()
+        self.r_bh = np.asarray(r_bh, float).copy()
+        v_h = self.r_bh.T @ np.asarray(v_air_b, float)
+        v_h[1] *= self.rotation
+        mu = math.hypot(v_h[0], v_h[1]) / omega_r
+        self.beta = math.atan2(v_h[1], v_h[0]) if mu > 1e-12 else 0.0
+        self.omega_r = omega_r
+        return mu, -v_h[2] / omega_r
+
+    def _to_wind(self, pts_h):
+        p = np.array(pts_h, float).reshape(-1, 3)
+        p[:, 1] *= self.rotation
+        c, s = math.cos(self.beta), math.sin(self.beta)
+        return np.column_stack([c * p[:, 0] + s * p[:, 1], -s * p[:, 0] + c * p[:, 1], p[:, 2]]) / self.radius
+
+    def _from_wind(self, v_w):
+        c, s = math.cos(self.beta), math.sin(self.beta)
+        v = np.column_stack([c * v_w[:, 0] - s * v_w[:, 1], s * v_w[:, 0] + c * v_w[:, 1], v_w[:, 2]])
+        v[:, 1] *= self.rotation
+        return v
+
+    def velocity_at(self, points_h) -> np.ndarray:
+        """Induced velocity [m/s] at points_h[i, xyz] (hub frame, m), in the hub frame:
+        Morillo above the disk, Fei's adjoint below, exact near-plane lift (field.py)."""
+        pts = np.asarray(points_h, float)
+        if pts.ndim != 2 or pts.shape[1] != 3:
+            raise ValueError(f"{self.name}.velocity_at: points must have shape (n, 3), got {pts.shape}")
+        lam = field_lambda(self.model, self._to_wind(pts), zlift=self.z_lift)
+        return -self._from_wind(lam) * self.omega_r
+
+    def velocity_at_b(self, points_b) -> np.ndarray:
+        """Induced velocity [m/s] in B at points in B (m), [..., xyz]."""
+        pts = np.asarray(points_b, float)
+        p_h = (pts.reshape(-1, 3) - self.x_hub_b) @ self.r_bh   # R_bh^T (x − x_hub)
+        return (self.velocity_at(p_h) @ self.r_bh.T).reshape(pts.shape)
+
+    def _write_probes(self):
+        for name in self.probe_names:
+            pts = self[f"probe_{name}_x_b"]
+            try:
+                self[f"v_probe_{name}_b"] = self.velocity_at_b(pts)
+            except ValueError as exc:
+                raise ComponentError(f"{self.name}: input probe_{name}_x_b: {exc}") from None
+
+    def _write_model_outputs(self):
+        m = self.model
+        self["states"] = np.concatenate([*m.alpha, *m.a])
+        self["lambda_m"] = m.lambda_m
+        self["chi"] = m.chi
+        self["ct"] = 4 / math.sqrt(3) * m.tau_hat[0][m.i01]
+
+    def _set_flow(self, mu, lambda_f):
+        skew = self.params.get("wake_skew_deg")
+        try:
+            self.model.set_flow(mu, lambda_f, None if skew is None else math.radians(skew))
+        except ValueError as exc:
+            raise ComponentError(f"{self.name}: {exc}") from None
+
+    def _guard(self, fn, *args):
+        try:
+            return fn(*args)
+        except InflowRangeError as exc:
+            raise ComponentError(f"{self.name}: {exc}") from None

@@ -1,0 +1,104 @@
+"""Inflow component of one bladed rotor (DESIGN.md §5.3; docs/signals.md "inflow").
+
+Each step: the rotor's section lift → τ (Peters-He pressure coefficients) → Peters-He and Morillo
+states advanced by Ω dt → induced velocity at the rotor's own elements (Peters-He, normal to the
+disk) and at every probe set (Morillo above, Fei below). A clockwise rotor (rotation = −1) is
+computed in the hub frame mirrored in y (DESIGN.md §4), so one model serves both senses.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from cosim.component import ComponentError, Variable
+from cosim.schema import Field
+
+from .base import COMMON_SCHEMA, InflowBase
+
+
+def element_widths(r: np.ndarray, radius: float) -> np.ndarray:
+    """Element widths from element radii: boundaries half-way between stations, the outer one
+    clipped to the tip (the rotor does not pass dr_elem to the inflow, docs/signals.md)."""
+    r = np.asarray(r, float)
+    if r.size == 1:
+        return np.array([radius - 0.0])
+    mid = 0.5 * (r[1:] + r[:-1])
+    lo = np.concatenate([[max(0.0, r[0] - (mid[0] - r[0]))], mid])
+    hi = np.concatenate([mid, [min(radius, r[-1] + (r[-1] - mid[-1]))]])
+    return np.maximum(hi - lo, 0.0)
+
+
+class Inflow(InflowBase):
+    """Finite-state inflow of a bladed rotor."""
+
+    params_schema = {
+        **COMMON_SCHEMA,
+        "n_blades": Field(int, minimum=1, doc="number of blades"),
+        "n_elements": Field(int, minimum=1, doc="radial elements per blade"),
+        "density": Field(float, unit="kg m^-3", default=1.225, positive=True, doc="air density"),
+        "mass_flow": Field(str, default="peters_he", choices=("peters_he", "uniform"),
+                           doc="mass-flow parameter of the higher states (DESIGN.md §5.3)"),
+    }
+
+    def setup(self, params):
+        for key in ("radius", "n_blades", "n_elements"):
+            if key not in params:
+                raise ComponentError(f"{self.name}: missing parameter {key!r}")
+        self.radius = float(params["radius"])
+        self.rotation = int(params.get("rotation", 1))
+        self.z_lift = float(params.get("z_lift", 1.0))
+        self.rho = float(params.get("density", 1.225))
+        nb, ne = int(params["n_blades"]), int(params["n_elements"])
+        self.model = self._model_from_params(params)
+        self.probe_names = list(dict(params.get("probes", {})))
+        self.x_hub_b, self.r_bh, self.beta, self.omega_r = np.zeros(3), np.eye(3), 0.0, 1.0
+        return [
+            Variable("lift_span", "input", "N/m", (nb, ne),
+                     "section force per span along +z_h on the blade [blade, element]"),
+            Variable("azimuth", "input", "rad", (nb,), "blade azimuths from x_h in the direction of rotation"),
+            Variable("r_elem", "input", "m", (ne,), "element radii"),
+            Variable("omega", "input", "rad/s", (), "rotor speed (positive)"),
+            Variable("x_hub_b", "input", "m", (3,), "hub position in B"),
+            Variable("R_bh", "input", "1", (3, 3), "rotation hub → body", start=np.eye(3)),
+            Variable("v_air_hub_b", "input", "m/s", (3,), "air velocity relative to the hub, in B"),
+            Variable("v_elem_b", "output", "m/s", (nb, ne, 3),
+                     "induced velocity at the own elements [blade, element, xyz], in B", group="velocity"),
+            *self._probe_variables(params),
+            *self._state_variables(self.model),
+        ]
+
+    def _read(self):
+        omega = float(self["omega"])
+        if not omega > 0 or not math.isfinite(omega):
+            raise ComponentError(f"{self.name}: input omega must be positive (rad/s), got {omega}")
+        omega_r = omega * self.radius
+        mu, lam_f = self._set_frame(self["x_hub_b"], self["R_bh"], self["v_air_hub_b"], omega_r)
+        r = np.asarray(self["r_elem"], float)
+        if np.any(~np.isfinite(r)) or np.any(r < 0) or np.any(r > self.radius * (1 + 1e-9)):
+            raise ComponentError(f"{self.name}: input r_elem must lie in [0, radius = {self.radius} m], got {r}")
+        lift = np.asarray(self["lift_span"], float)
+        if not np.all(np.isfinite(lift)):
+            raise ComponentError(f"{self.name}: input lift_span has a non-finite value")
+        rbar = r / self.radius
+        drbar = element_widths(r, self.radius) / self.radius
+        psi_w = np.asarray(self["azimuth"], float) - self.beta
+        scale = self.rho * omega ** 2 * self.radius ** 3
+        tau = self.model.tau_from_blades(lift / scale, rbar, drbar, psi_w)
+        return omega, mu, lam_f, rbar, psi_w, tau
+
+    def initialize(self, t0):
+        self.model.t = 0.0
+        self.model.reset_history()
+        self._write_model_outputs()
+
+    def step(self, t, dt):
+        omega, mu, lam_f, rbar, psi_w, tau = self._read()
+        self._set_flow(mu, lam_f)
+        self._guard(self.model.step, omega * dt, tau)
+        lam = self.model.disk_inflow(rbar[None, :], psi_w[:, None])       # [blade, element]
+        v_h = np.zeros(lam.shape + (3,))
+        v_h[..., 2] = -lam * self.omega_r                                  # toward −z_h
+        self["v_elem_b"] = v_h @ self.r_bh.T
+        self._write_probes()
+        self._write_model_outputs()
