@@ -66,7 +66,11 @@ def _fmu_components(comps, fmu_paths, build_dir) -> dict[str, FmuComponent]:
     out, to_build = {}, []
     for name, c in comps.items():
         if name in fmu_paths:
-            out[name] = FmuComponent(name, fmu=str(fmu_paths[name]))
+            given = dict(c.params) if isinstance(c, FmuComponent) else {}
+            twin = out[name] = FmuComponent(name, **{**given, "fmu": str(fmu_paths[name])})
+            for v in c.variables:   # parameter values set on the component travel with it
+                if v.causality == "parameter" and v.name in twin.values:
+                    twin.values[v.name][...] = c.values[v.name]
         elif isinstance(c, FmuComponent):
             out[name] = c
         else:

@@ -39,3 +39,32 @@ def compile_c_fmu(out_dir: Path, model_description: str | None = None, name="lag
         z.write(binaries / "lag.so", f"binaries/{fmpy.platform}/lag.so")
         z.write(C_FMU_DIR / "lag.c", "sources/lag.c")
     return path
+
+
+def libcosim_run(execution, observe: dict, n_steps: int):
+    """Step a libcosimpy execution; return {(slave, FMI name): [value after each step]}.
+
+    ``observe`` maps a slave (instance) name to the FMU path whose model description gives the
+    value references of its FMI variables."""
+    from fmpy import read_model_description
+    from libcosimpy.CosimObserver import CosimObserver
+
+    observer = CosimObserver.create_last_value()
+    execution.add_observer(observer)
+    refs = {}
+    for slave, path in observe.items():
+        index = execution.slave_index_from_instance_name(slave)
+        for v in read_model_description(str(path)).modelVariables:
+            if v.causality in ("output", "local") and v.type == "Real":
+                refs[(slave, v.name)] = (index, v.valueReference)
+    series = {key: [] for key in refs}
+    for _ in range(n_steps):
+        assert execution.step(), "libcosim failed to step"
+        for key, (index, vr) in refs.items():
+            series[key].append(observer.last_real_values(index, [vr])[0])
+    return series
+
+
+def quiet_libcosim():
+    from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
+    log_output_level(CosimLogLevel.ERROR)
