@@ -172,7 +172,7 @@ def field_kernel(pts, chi, vconv, t, zlift, hist_t, hist, head, count, nb, mmax,
         out[i, 2] = c
 
 
-def field_lambda(model, pts_w: np.ndarray, zlift: float = 0.25,
+def field_lambda(model, pts_w: np.ndarray, zlift: float = 1.0,
                  n_lift: int | None = None) -> np.ndarray:
     """ℓ (Peters' sign, /ΩR) of ``model`` (a FiniteStateInflow) at points pts_w[i, xyz]
     (W frame, /R). NaN points raise; points at infinity give 0."""
