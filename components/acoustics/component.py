@@ -173,7 +173,9 @@ class Acoustics(Component):
             grown[:, :, :acc.shape[2]] = acc
             self.acc[r] = acc = grown
         status = np.zeros((no, 3), dtype=np.int64)
-        stream_step(float(tau), y, v, a, jerk, f, fdot, vol, dr, xo, uo, float(tau),
+        c3 = [np.ascontiguousarray(q, dtype=float)[None] for q in (v, a, jerk, f, fdot)]
+        stream_step(float(tau), np.ascontiguousarray(y, dtype=float), *c3, np.ascontiguousarray(vol, dtype=float),
+                    np.ascontiguousarray(dr, dtype=float), xo, uo, float(tau),
                     self.rho0, self.c0, tw, pw, self.count, self.t0, self.gdt, acc.shape[2], acc, status)
         try:
             _raise_status(status, f"{self.name} rotor {r} at t = {tau:.6g} s", self.obs.names())

@@ -36,88 +36,97 @@ from numba import njit, prange
 KIND_COMPACT = 0
 KIND_PANEL = 1
 FOUR_PI = 4.0 * math.pi
+INV_FOUR_PI = 1.0 / FOUR_PI
 R_MIN = 1e-9
 
 
-@njit(cache=True)
-def _arrival(x0, u, t_ref, tau, y, c, out_r):
-    """Arrival time of a signal emitted at (tau, y) at an observer x(t) = x0 + u (t - t_ref);
-    writes the vector x(t) - y into out_r[3]; returns (t, r)."""
-    d0 = x0[0] + u[0] * (tau - t_ref) - y[0]
-    d1 = x0[1] + u[1] * (tau - t_ref) - y[1]
-    d2 = x0[2] + u[2] * (tau - t_ref) - y[2]
-    du = d0 * u[0] + d1 * u[1] + d2 * u[2]
+@njit(cache=True, inline="always")
+def _arrival(x0, x1, x2, u0, u1, u2, dt_ref, y0, y1, y2, c):
+    """Arrival of a signal emitted at y at source time tau at an observer x(t) = x0 + u (t - t_ref)
+    (dt_ref = tau - t_ref). Returns (s = t - tau, r0, r1, r2 = x(t) - y)."""
+    d0 = x0 + u0 * dt_ref - y0
+    d1 = x1 + u1 * dt_ref - y1
+    d2 = x2 + u2 * dt_ref - y2
+    du = d0 * u0 + d1 * u1 + d2 * u2
     dd = d0 * d0 + d1 * d1 + d2 * d2
-    qa = c * c - (u[0] * u[0] + u[1] * u[1] + u[2] * u[2])
+    qa = c * c - (u0 * u0 + u1 * u1 + u2 * u2)
     # c^2 s^2 = |d + u s|^2  ->  (c^2 - u^2) s^2 - 2 (d.u) s - d^2 = 0, the positive root
     s = (du + math.sqrt(du * du + qa * dd)) / qa
-    out_r[0] = d0 + u[0] * s
-    out_r[1] = d1 + u[1] * s
-    out_r[2] = d2 + u[2] * s
-    return tau + s, c * s
+    return s, d0 + u0 * s, d1 + u1 * s, d2 + u2 * s
 
 
-@njit(cache=True)
-def _sample(kind, rv, r, v, a, jk, q1, q2, s1, s2, rho0, c, out_p):
-    """F1A pressures of one source sample at one observer: out_p[0] thickness, out_p[1]
-    loading (Pa). Returns a status code."""
-    M2 = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]) / (c * c)
+@njit(cache=True, inline="always")
+def _sample(kind, r0, r1, r2, r, v, a, jk, q1, q2, k, m, s1, s2, rho0, c, ic):
+    """F1A pressures (thickness, loading) in Pa of sample [k, m] of the sources (arrays
+    [n, source, 3]) at one observer at distance vector (r0, r1, r2), |r| = r; and a status code.
+    ic = 1/c (multiplications instead of divisions in the hot loop)."""
+    v0, v1, v2 = v[k, m, 0], v[k, m, 1], v[k, m, 2]
+    M2 = (v0 * v0 + v1 * v1 + v2 * v2) * ic * ic
     if M2 >= 1.0:
-        return 1
+        return 0.0, 0.0, 1
     if r < R_MIN:
-        return 2
-    rh0, rh1, rh2 = rv[0] / r, rv[1] / r, rv[2] / r
-    Mr = (rh0 * v[0] + rh1 * v[1] + rh2 * v[2]) / c
-    ra = rh0 * a[0] + rh1 * a[1] + rh2 * a[2]
-    Mdot_r = ra / c
-    om = 1.0 - Mr
+        return 0.0, 0.0, 2
+    ir = 1.0 / r
+    rh0, rh1, rh2 = r0 * ir, r1 * ir, r2 * ir
+    a0, a1, a2 = a[k, m, 0], a[k, m, 1], a[k, m, 2]
+    Mr = (rh0 * v0 + rh1 * v1 + rh2 * v2) * ic
+    ra = rh0 * a0 + rh1 * a1 + rh2 * a2
+    Mdot_r = ra * ic
+    iom = 1.0 / (1.0 - Mr)
+    f0, f1, f2 = q1[k, m, 0], q1[k, m, 1], q1[k, m, 2]
+    g0, g1, g2 = q2[k, m, 0], q2[k, m, 1], q2[k, m, 2]
     if kind == KIND_COMPACT:
         # loading, Farassat F1A (compact: l = f dr)
-        lr = (q1[0] * rh0 + q1[1] * rh1 + q1[2] * rh2) * s2
-        lM = (q1[0] * v[0] + q1[1] * v[1] + q1[2] * v[2]) * s2 / c
-        ldr = (q2[0] * rh0 + q2[1] * rh1 + q2[2] * rh2) * s2
-        pL = (ldr / (c * r * om * om) + (lr - lM) / (r * r * om * om)
-              + lr * (r * Mdot_r + c * Mr - c * M2) / (c * r * r * om * om * om))
-        out_p[1] = pL / FOUR_PI
-        # thickness, Lopes 2016 compact form: rho0 V d2/dt2 (1/D)
+        lr = (f0 * rh0 + f1 * rh1 + f2 * rh2) * s2
+        lM = (f0 * v0 + f1 * v1 + f2 * v2) * s2 * ic
+        ldr = (g0 * rh0 + g1 * rh1 + g2 * rh2) * s2
+        pL = iom * iom * ir * (ldr * ic + (lr - lM) * ir
+                               + lr * (r * Mdot_r + c * Mr - c * M2) * ir * iom * ic) * INV_FOUR_PI
+        pT = 0.0
         if s1 != 0.0:
-            D = r * om
-            rj = rh0 * jk[0] + rh1 * jk[1] + rh2 * jk[2]
-            va = v[0] * a[0] + v[1] * a[1] + v[2] * a[2]
-            Dd = -c * Mr + c * M2 - r * ra / c
-            Ddd = -c * (Mdot_r + c * (Mr * Mr - M2) / r) + 3.0 * va / c - r * rj / c
-            out_p[0] = rho0 * s1 * (r / D ** 4) * (c * Mr * Dd - r * Ddd + 3.0 * r * Dd * Dd / D) / FOUR_PI
-        else:
-            out_p[0] = 0.0
-    else:
-        vn = v[0] * q1[0] + v[1] * q1[1] + v[2] * q1[2]
-        vn_dot = a[0] * q1[0] + a[1] * q1[1] + a[2] * q1[2] + v[0] * q2[0] + v[1] * q2[1] + v[2] * q2[2]
-        out_p[0] = rho0 * s1 * (vn_dot / (r * om * om)
-                                + vn * (r * Mdot_r + c * Mr - c * M2) / (r * r * om * om * om)) / FOUR_PI
-        out_p[1] = 0.0
-    return 0
+            # thickness, Lopes 2016 compact form: rho0 V d2/dt2 (1/D), D = r (1 - M_r)
+            iD = ir * iom
+            rj = rh0 * jk[k, m, 0] + rh1 * jk[k, m, 1] + rh2 * jk[k, m, 2]
+            va = v0 * a0 + v1 * a1 + v2 * a2
+            Dd = -c * Mr + c * M2 - r * ra * ic
+            Ddd = -c * (Mdot_r + c * (Mr * Mr - M2) * ir) + (3.0 * va - r * rj) * ic
+            pT = rho0 * s1 * r * iD * iD * iD * iD * (c * Mr * Dd - r * Ddd + 3.0 * r * Dd * Dd * iD) * INV_FOUR_PI
+        return pT, pL, 0
+    vn = v0 * f0 + v1 * f1 + v2 * f2
+    vn_dot = a0 * f0 + a1 * f1 + a2 * f2 + v0 * g0 + v1 * g1 + v2 * g2
+    pT = rho0 * s1 * iom * iom * ir * (vn_dot + vn * (r * Mdot_r + c * Mr - c * M2) * ir * iom) * INV_FOUR_PI
+    return pT, 0.0, 0
 
 
-@njit(cache=True)
-def _deposit(tw, pw, g0, gdt, ng, acc, first, last):
-    """Add the cubic (4-point Lagrange) interpolant through the samples (tw[i], pw[i, :]),
-    i = 0..3, to acc[term, j] on grid times t_j in [tw[1], tw[2]) (and [tw[0], tw[1]) if
-    ``first``; the closed [tw[2], tw[3]] if ``last``)."""
-    lo = tw[0] if first else tw[1]
-    hi = tw[3] if last else tw[2]
+@njit(cache=True, inline="always")
+def _deposit(tw, pw, m, g0, gdt, ng, acc, first, last):
+    """Add the cubic (4-point Lagrange) interpolant through the window of source m
+    (tw[m, i], pw[m, i, :]), i = 0..3, to acc[term, j] on grid times t_j in [tw[m, 1], tw[m, 2])
+    (and [tw[m, 0], tw[m, 1]) if ``first``; the closed [tw[m, 2], tw[m, 3]] if ``last``)."""
+    lo = tw[m, 0] if first else tw[m, 1]
+    hi = tw[m, 3] if last else tw[m, 2]
+    if hi < g0 or lo > g0 + (ng - 1) * gdt:
+        return
     j0 = max(0, int(math.ceil((lo - g0) / gdt)))
     j1 = min(ng - 1, int(math.floor((hi - g0) / gdt)))
+    t0, t1, t2, t3 = tw[m, 0], tw[m, 1], tw[m, 2], tw[m, 3]
     for j in range(j0, j1 + 1):
         t = g0 + j * gdt
         if t < lo or t > hi or (t == hi and not last):
             continue
-        for i in range(4):
-            w = 1.0
-            for m in range(4):
-                if m != i:
-                    w *= (t - tw[m]) / (tw[i] - tw[m])
-            acc[0, j] += w * pw[i, 0]
-            acc[1, j] += w * pw[i, 1]
+        w0 = (t - t1) * (t - t2) * (t - t3) / ((t0 - t1) * (t0 - t2) * (t0 - t3))
+        w1 = (t - t0) * (t - t2) * (t - t3) / ((t1 - t0) * (t1 - t2) * (t1 - t3))
+        w2 = (t - t0) * (t - t1) * (t - t3) / ((t2 - t0) * (t2 - t1) * (t2 - t3))
+        w3 = (t - t0) * (t - t1) * (t - t2) / ((t3 - t0) * (t3 - t1) * (t3 - t2))
+        acc[0, j] += w0 * pw[m, 0, 0] + w1 * pw[m, 1, 0] + w2 * pw[m, 2, 0] + w3 * pw[m, 3, 0]
+        acc[1, j] += w0 * pw[m, 0, 1] + w1 * pw[m, 1, 1] + w2 * pw[m, 2, 1] + w3 * pw[m, 3, 1]
+
+
+@njit(cache=True, inline="always")
+def _push(tw, pw, m, tk, pT, pL):
+    tw[m, 0], tw[m, 1], tw[m, 2], tw[m, 3] = tw[m, 1], tw[m, 2], tw[m, 3], tk
+    pw[m, 0, 0], pw[m, 1, 0], pw[m, 2, 0], pw[m, 3, 0] = pw[m, 1, 0], pw[m, 2, 0], pw[m, 3, 0], pT
+    pw[m, 0, 1], pw[m, 1, 1], pw[m, 2, 1], pw[m, 3, 1] = pw[m, 1, 1], pw[m, 2, 1], pw[m, 3, 1], pL
 
 
 @njit(cache=True, parallel=True)
@@ -133,53 +142,52 @@ def advanced_time_pressure(kind, tau, y, v, a, jk, q1, q2, s1, s2, obs_x0, obs_u
     observer summed in a fixed order: results do not depend on the thread count.
     """
     n, ns = tau.shape[0], y.shape[1]
+    ic = 1.0 / c
     for o in prange(obs_x0.shape[0]):
-        tw = np.empty(4)
-        pw = np.empty((4, 2))
-        rv = np.empty(3)
-        p = np.empty(2)
-        for s in range(ns):
-            for k in range(n):
-                tk, r = _arrival(obs_x0[o], obs_u[o], t_ref, tau[k], y[k, s], c, rv)
-                code = _sample(kind, rv, r, v[k, s], a[k, s], jk[k, s], q1[k, s], q2[k, s],
-                               s1[s], s2[s], rho0, c, p)
+        tw = np.zeros((ns, 4))
+        pw = np.zeros((ns, 4, 2))
+        acc = out[o]
+        x0, x1, x2 = obs_x0[o, 0], obs_x0[o, 1], obs_x0[o, 2]
+        u0, u1, u2 = obs_u[o, 0], obs_u[o, 1], obs_u[o, 2]
+        for k in range(n):          # source time outer, source inner: contiguous reads of [k, s]
+            for s in range(ns):
+                ds, r0, r1, r2 = _arrival(x0, x1, x2, u0, u1, u2, tau[k] - t_ref,
+                                          y[k, s, 0], y[k, s, 1], y[k, s, 2], c)
+                pT, pL, code = _sample(kind, r0, r1, r2, c * ds, v, a, jk, q1, q2, k, s,
+                                       s1[s], s2[s], rho0, c, ic)
                 if code != 0 and status[o, 0] == 0:
                     status[o, 0], status[o, 1], status[o, 2] = code, k, s
-                for i in range(3):
-                    tw[i] = tw[i + 1]
-                    pw[i, 0], pw[i, 1] = pw[i + 1, 0], pw[i + 1, 1]
-                tw[3], pw[3, 0], pw[3, 1] = tk, p[0], p[1]
+                _push(tw, pw, s, tau[k] + ds, pT, pL)
                 if k >= 3:
-                    _deposit(tw, pw, g0, gdt, ng, out[o], k == 3, k == n - 1)
+                    _deposit(tw, pw, s, g0, gdt, ng, acc, k == 3, k == n - 1)
 
 
 @njit(cache=True, parallel=True)
-def stream_step(tau, y, v, a, jk, f, fdot, vol, dr, obs_x0, obs_u, t_ref, rho0, c,
-                tw, pw, count, g0, gdt, ng, acc, status):
+def stream_step(tau, y, v3, a3, jk3, f3, fdot3, vol, dr, obs_x0, obs_u, t_ref, rho0, c,
+                tw, pw, count, g0, gdt, ng, acc_all, status):
     """One source-time sample of compact sources for the streaming component.
 
-    y, v, a, jk, f, fdot [source, 3] at source time tau; vol, dr [source]; observers as in
+    y [source, 3] and v3, a3, jk3, f3, fdot3 [1, source, 3] (velocity, acceleration, jerk, force
+    per span on the fluid and its rate) at source time tau; vol, dr [source]; observers as in
     :func:`advanced_time_pressure`. State: tw[observer, source, 4] arrival times and
     pw[observer, source, 4, 2] pressures of the last four samples; ``count`` samples seen before
-    this one. Adds into acc[observer, term, j]. Returns nothing; after the call every grid time
+    this one. Adds into acc_all[observer, term, j]. Returns nothing; after the call every grid time
     below min over sources of tw[o, s, 2] is final for observer o (when count + 1 >= 4).
     """
     ns = y.shape[0]
     for o in prange(obs_x0.shape[0]):
-        rv = np.empty(3)
-        p = np.empty(2)
+        x0, x1, x2 = obs_x0[o, 0], obs_x0[o, 1], obs_x0[o, 2]
+        u0, u1, u2 = obs_u[o, 0], obs_u[o, 1], obs_u[o, 2]
+        two, pwo, acc = tw[o], pw[o], acc_all[o]
         for s in range(ns):
-            tk, r = _arrival(obs_x0[o], obs_u[o], t_ref, tau, y[s], c, rv)
-            code = _sample(KIND_COMPACT, rv, r, v[s], a[s], jk[s], f[s], fdot[s], vol[s], dr[s],
-                           rho0, c, p)
+            ds, r0, r1, r2 = _arrival(x0, x1, x2, u0, u1, u2, tau - t_ref, y[s, 0], y[s, 1], y[s, 2], c)
+            pT, pL, code = _sample(KIND_COMPACT, r0, r1, r2, c * ds, v3, a3, jk3, f3, fdot3, 0, s,
+                                   vol[s], dr[s], rho0, c, 1.0 / c)
             if code != 0 and status[o, 0] == 0:
                 status[o, 0], status[o, 1], status[o, 2] = code, count, s
-            for i in range(3):
-                tw[o, s, i] = tw[o, s, i + 1]
-                pw[o, s, i, 0], pw[o, s, i, 1] = pw[o, s, i + 1, 0], pw[o, s, i + 1, 1]
-            tw[o, s, 3], pw[o, s, 3, 0], pw[o, s, 3, 1] = tk, p[0], p[1]
+            _push(two, pwo, s, tau + ds, pT, pL)
             if count >= 3:
-                _deposit(tw[o, s], pw[o, s], g0, gdt, ng, acc[o], count == 3, False)
+                _deposit(two, pwo, s, g0, gdt, ng, acc, count == 3, False)
 
 
 # ----- Python side: checks and the batch entry point ------------------------------------------
