@@ -114,14 +114,23 @@ class InflowBase(Component):
         pts = np.asarray(points_h, float)
         if pts.ndim != 2 or pts.shape[1] != 3:
             raise ValueError(f"{self.name}.velocity_at: points must have shape (n, 3), got {pts.shape}")
-        lam = field_lambda(self.model, self._to_wind(pts), zlift=self.z_lift)
-        return -self._from_wind(lam) * self.omega_r
+        if np.isnan(pts).any():
+            bad = int(np.nonzero(np.isnan(pts).any(axis=1))[0][0])
+            raise ValueError(f"field point {bad} is NaN: {pts[bad]}; give finite coordinates")
+        out = np.zeros_like(pts)
+        finite = np.isfinite(pts).all(axis=1)      # points at infinity: no induced velocity
+        lam = field_lambda(self.model, self._to_wind(pts[finite]), zlift=self.z_lift)
+        out[finite] = -self._from_wind(lam) * self.omega_r
+        return out
 
     def velocity_at_b(self, points_b) -> np.ndarray:
         """Induced velocity [m/s] in B at points in B (m), [..., xyz]."""
-        pts = np.asarray(points_b, float)
-        p_h = (pts.reshape(-1, 3) - self.x_hub_b) @ self.r_bh   # R_bh^T (x − x_hub)
-        return (self.velocity_at(p_h) @ self.r_bh.T).reshape(pts.shape)
+        pts = np.asarray(points_b, float).reshape(-1, 3)
+        out = np.zeros_like(pts)
+        ok = ~(np.isinf(pts).any(axis=1) & ~np.isnan(pts).any(axis=1))   # infinity → 0
+        p_h = (pts[ok] - self.x_hub_b) @ self.r_bh   # R_bh^T (x − x_hub)
+        out[ok] = self.velocity_at(p_h) @ self.r_bh.T
+        return out.reshape(np.shape(points_b))
 
     def _write_probes(self):
         for name in self.probe_names:

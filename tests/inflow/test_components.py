@@ -1,0 +1,156 @@
+"""The Inflow and ActuatorDisk components: probes, mirroring, momentum theory, bad input."""
+import math
+
+import numpy as np
+import pytest
+
+from cosim.component import ComponentError
+from cosim.schema import ScenarioError, validate
+from components.inflow.actuator import ActuatorDisk
+from components.inflow.component import Inflow
+
+RHO, T, R = 1.225, 100.0, 1.0
+W0 = math.sqrt(T / (2 * RHO * math.pi * R ** 2))
+
+
+def _disk(**kw):
+    p = dict(radius=R, thrust=T, loading="uniform")
+    p.update({k: v for k, v in kw.items() if v is not None})
+    d = ActuatorDisk("disk", **validate(p, ActuatorDisk.params_schema))
+    return d
+
+
+def _rotor_points(z, nb=2, ne=4, x0=0.0):
+    r = np.linspace(0.2, 0.95, ne)
+    psi = np.arange(nb) * 2 * math.pi / nb + 0.3
+    pts = np.zeros((nb, ne, 3))
+    pts[..., 0] = x0 + np.cos(psi)[:, None] * r
+    pts[..., 1] = np.sin(psi)[:, None] * r
+    pts[..., 2] = z
+    return pts
+
+
+@pytest.mark.parametrize("skew", [None, 30.0])
+def test_probe_sets_above_and_below_a_second_rotor_match_the_field_evaluation(skew):
+    d = _disk(probes={"upper": [2, 4], "lower": [2, 4]}, wake_skew_deg=skew,
+              v_air_h=[-10.0, 0.0, 0.0] if skew else [0.0, 0.0, 0.0], x_hub_b=[0.5, 0.0, 1.0])
+    up, low = _rotor_points(1.6, x0=0.5), _rotor_points(0.3, x0=0.5)
+    d["probe_upper_x_b"], d["probe_lower_x_b"] = up, low
+    d.initialize(0.0)
+    d.step(0.0, 0.01)
+    for name, pts in (("upper", up), ("lower", low)):
+        direct = d.velocity_at(pts.reshape(-1, 3) - [0.5, 0.0, 1.0]).reshape(pts.shape)
+        np.testing.assert_allclose(d[f"v_probe_{name}_b"], direct, rtol=1e-12, atol=1e-12)
+    if skew:
+        return
+    # hover: the lower rotor sits in the wake (downwash); the upper one sees the weaker upstream field
+    assert np.all(d["v_probe_lower_b"][..., 2] < 0) and np.all(d["v_probe_upper_b"][..., 2] < 0)
+    assert d["v_probe_lower_b"][..., 2].mean() < 2 * d["v_probe_upper_b"][..., 2].mean()
+
+
+def test_actuator_disk_hover_centre_velocity_is_momentum_theory():
+    d = _disk()
+    d.initialize(0.0)
+    assert d["lambda_m"] * 200.0 == pytest.approx(W0, rel=1e-12)
+    v = d.velocity_at(np.array([[0, 0, 0.0], [0, 0, -30.0]]))
+    assert v[0, 2] == pytest.approx(-W0, rel=0.02)
+    assert v[1, 2] == pytest.approx(-2 * W0, rel=0.02)
+
+
+def _inflow(rotation, v_air, nb=3, ne=12, n_order=6):
+    inf = Inflow("rot", **validate(dict(radius=R, n_blades=nb, n_elements=ne, rotation=rotation,
+                                        n_order=n_order, probes={"p": [1, 5]}), Inflow.params_schema))
+    inf["r_elem"] = (np.arange(ne) + 0.5) / ne * R
+    inf["omega"] = 200.0
+    inf["v_air_hub_b"] = v_air
+    return inf
+
+
+def _run(inf, lift, pts, steps=300, dt=2e-3):
+    inf["probe_p_x_b"] = pts
+    inf.initialize(0.0)
+    for k in range(steps):
+        inf["azimuth"] = 0.4 + np.arange(inf["azimuth"].size) * 2 * math.pi / inf["azimuth"].size
+        inf["lift_span"] = lift
+        inf.step(k * dt, dt)
+
+
+def test_rotor_inflow_in_hover_reaches_momentum_theory():
+    inf = _inflow(1, [0.0, 0.0, 0.0])
+    lift = np.full((3, 12), T / 3 / R)      # 100 N over 3 blades
+    _run(inf, lift, np.zeros((1, 5, 3)) + [0, 0, -0.5])
+    ct = T / (RHO * math.pi * R ** 2 * (200.0 * R) ** 2)
+    assert inf["ct"] == pytest.approx(ct, rel=1e-9)
+    assert inf["lambda_m"] == pytest.approx(math.sqrt(ct / 2), rel=1e-3)
+    assert np.all(inf["v_elem_b"][..., 2] < 0) and np.all(inf["v_elem_b"][..., :2] == 0)
+
+
+def test_clockwise_rotor_is_the_mirror_image_of_the_counter_clockwise_one():
+    pts = np.array([[[0.3, 0.4, 0.6], [-0.5, 0.2, -0.4], [0.9, -0.6, -1.0], [1.4, 0.3, 0.2], [0.0, 0.7, -0.1]]])
+    mirror = np.array([1.0, -1.0, 1.0])
+    lift = np.linspace(10, 40, 36).reshape(3, 12)
+    ccw, cw = _inflow(1, [-20.0, 5.0, -1.0]), _inflow(-1, [-20.0, -5.0, -1.0])
+    _run(ccw, lift, pts, steps=60)
+    _run(cw, lift, pts * mirror, steps=60)
+    np.testing.assert_allclose(cw["v_probe_p_b"], ccw["v_probe_p_b"] * mirror, rtol=1e-9, atol=1e-12)
+    np.testing.assert_allclose(cw["states"], ccw["states"], rtol=1e-9, atol=1e-15)
+
+
+def test_probe_points_on_the_rim_at_the_hub_and_at_infinity_give_finite_values():
+    d = _disk(loading="elliptic", probes={"p": [1, 5]})
+    d["probe_p_x_b"] = np.array([[[1.0, 0, 0], [0, 0, 0], [np.inf, 0, 0], [0, 0, -np.inf], [0, -1.0, 0]]])
+    d.initialize(0.0)
+    v = d["v_probe_p_b"][0]
+    assert np.all(np.isfinite(v))
+    # hub: elliptic loading, linear theory with V = λ_m: ℓ(0) = (3/4) C_T/V = 1.5 w0 (exact, 1 mode)
+    assert v[1, 2] == pytest.approx(-1.5 * W0, rel=1e-9)
+    np.testing.assert_array_equal(v[2:4], 0.0)
+
+
+def test_nan_probe_point_is_a_clear_error():
+    d = _disk(probes={"p": [1, 2]})
+    d["probe_p_x_b"] = np.array([[[0.0, 0, 1], [np.nan, 0, 0]]])
+    with pytest.raises(ComponentError, match="probe_p_x_b.*NaN"):
+        d.initialize(0.0)
+
+
+def test_zero_thrust_gives_zero_velocity():
+    d = _disk(thrust=0.0, probes={"p": [1, 2]})
+    d["probe_p_x_b"] = np.array([[[0.0, 0, 1], [0.3, 0, -1]]])
+    d.initialize(0.0)
+    d.step(0.0, 0.01)
+    assert np.all(d["v_probe_p_b"] == 0.0) and d["ct"] == 0.0
+
+
+def test_windmill_state_is_a_clear_error():
+    d = _disk(v_air_h=[0.0, 0.0, 30.0])      # air moving up through the disk at 30 m/s
+    with pytest.raises(ComponentError, match="windmill"):
+        d.initialize(0.0)
+
+
+def test_hover_with_prescribed_skew_and_edgewise_flow_near_ninety_degrees_are_finite():
+    d = _disk(wake_skew_deg=45.0, probes={"p": [1, 2]})   # μ = 0 with a prescribed skew
+    d["probe_p_x_b"] = np.array([[[0.5, 0, -1.0], [0.0, 0, 0.5]]])
+    d.initialize(0.0)
+    assert d["chi"] == pytest.approx(math.radians(45.0))
+    assert np.all(np.isfinite(d["v_probe_p_b"]))
+    e = _disk(v_air_h=[-150.0, 0.0, 0.0], probes={"p": [1, 2]})   # χ → 90°: capped at 89°
+    e["probe_p_x_b"] = np.array([[[0.5, 0, -1.0], [0.0, 0, 0.5]]])
+    e.initialize(0.0)
+    assert 0 < e["chi"] <= math.radians(89.0) + 1e-12
+    assert np.all(np.isfinite(e["v_probe_p_b"]))
+
+
+def test_bad_parameters_are_rejected_with_the_key_and_the_valid_range():
+    with pytest.raises(ScenarioError, match="wake_skew_deg"):
+        validate(dict(radius=1.0, thrust=1.0, wake_skew_deg=95.0), ActuatorDisk.params_schema)
+    with pytest.raises(ScenarioError, match="loading"):
+        validate(dict(radius=1.0, thrust=1.0, loading="triangular"), ActuatorDisk.params_schema)
+    with pytest.raises(ScenarioError, match="probe set"):
+        validate(dict(radius=1.0, n_blades=2, n_elements=3, probes={"a": [2]}), Inflow.params_schema)
+    with pytest.raises(ScenarioError, match="rotation"):
+        validate(dict(radius=1.0, n_blades=2, n_elements=3, rotation=0), Inflow.params_schema)
+    inf = _inflow(1, [0.0, 0.0, 0.0])
+    inf["omega"] = 0.0
+    with pytest.raises(ComponentError, match="omega"):
+        inf.step(0.0, 0.01)
