@@ -184,6 +184,13 @@ class Rotor(Component):
                      summary=True),
             Variable("torque", out, "N m", (), "shaft torque", group="hub", summary=True),
             Variable("power", out, "W", (), "shaft power", group="hub", summary=True),
+            Variable("power_induced", out, "W", (), "induced power: work rate of the blade "
+                     "forces against the induced velocity, -sum f . v_induced dr", group="hub",
+                     summary=True),
+            Variable("inflow_mean", out, "m/s", (), "area-weighted mean induced velocity "
+                     "through the disk (along -z_h) at the elements", group="hub", summary=True),
+            Variable("controls", out, "rad", (3,), "[theta0, theta1c, theta1s] in use",
+                     group="hub", summary=True),
             Variable("load_sensitivity", out, "1", (len(LOAD_ROWS), 3),
                      "d[" + ", ".join(LOAD_ROWS) + "]/d[theta0, theta1c, theta1s] per rad "
                      "(SI) from blade-element + momentum theory at the start controls",
@@ -221,6 +228,12 @@ class Rotor(Component):
         self["thrust"] = thrust
         self["torque"] = torque
         self["power"] = torque * m.omega
+        v_ind = self["v_induced_b"]
+        self["power_induced"] = -float(np.sum(np.sum(m.f * v_ind, axis=2) * m.dr[None, :]))
+        w = m.r * m.dr
+        down = -(v_ind @ m.z_h)                                   # [blade, element]
+        self["inflow_mean"] = float(np.sum(down * w[None, :]) / (m.nb * np.sum(w)))
+        self["controls"] = self._controls()
 
     def initialize(self, t0):
         nb = self.p["n_blades"]

@@ -46,6 +46,8 @@ def test_hover_thrust_and_power_equal_closed_form_blade_element_theory():
     assert ct == pytest.approx(sigma * 2 * math.pi / 2 * (theta / 3 - lam / 2), rel=2e-3)
     # no profile drag: all the power is induced power T v (uniform inflow, eq. 3.60)
     assert float(r["power"]) == pytest.approx(float(r["thrust"]) * lam * vtip, rel=3e-3)
+    assert float(r["power_induced"]) == pytest.approx(float(r["power"]), rel=3e-3)
+    assert float(r["inflow_mean"]) == pytest.approx(lam * vtip, rel=1e-12)
 
 
 def test_thrust_with_root_cutout_equals_quadrature_of_the_exact_section_integrand():
