@@ -11,6 +11,7 @@ from __future__ import annotations
 import importlib
 import json
 import os
+import sys
 import tempfile
 import uuid
 import zipfile
@@ -193,29 +194,30 @@ def build_fmus(out_dir, scenario=None) -> list[Path]:
 
 
 def _scenario_components(scenario) -> list[Component]:
+    from .cli import resolve_scenario
     try:
         from cosim.scenario import load_scenario
     except ImportError as exc:
         raise BuildError(f"cannot read scenarios here: {exc}") from None
-    loaded = load_scenario(scenario)
+    loaded = load_scenario(resolve_scenario(scenario) if "\n" not in str(scenario) else scenario)
     system = getattr(loaded, "system", loaded)
     return list(system.components.values())
 
 
 def cli_build_fmus(args) -> int:
-    """``cosim build-fmus [SCENARIO] [-o DIR]``: ``args.output`` (default ``fmus_out``) and
+    """``cosim build-fmus [SCENARIO] [-o DIR]``: ``args.output`` (default ``build/fmus``) and
     ``args.scenario`` (optional). Prints one line per FMU; returns the exit code."""
-    out_dir = Path(getattr(args, "output", None) or "fmus_out")
+    out_dir = Path(getattr(args, "output", None) or "build/fmus")
     scenario = getattr(args, "scenario", None)
     try:
         paths = build_fmus(out_dir, scenario)
     except (BuildError, ValueError) as exc:
-        print(f"cosim build-fmus: {exc}")
+        print(f"cosim build-fmus: {exc}", file=sys.stderr)
         return 2
     for p in paths:
         print(p)
     if not paths:
-        print(f"cosim build-fmus: nothing built (every registered type needs parameters; "
-              f"name a scenario)")
+        print("cosim build-fmus: nothing built (every registered type needs parameters; "
+              "name a scenario)", file=sys.stderr)
         return 1
     return 0

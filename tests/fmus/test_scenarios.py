@@ -1,0 +1,89 @@
+"""The project's scenarios with every component as an FMU: identical to the in-process run, and
+run by libcosim (another FMI/SSP engine) from our SSP export like our own Jacobi master."""
+import zipfile
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from cosim.api import RunError, find_scenario, run_scenario
+from cosim.fmu import scalar_names
+from cosim.master import Master, MasterOptions
+from cosim.scenario import load_scenario
+from cosim.ssp import export_ssp
+
+from .fmu_helpers import libcosim_run, quiet_libcosim
+
+STEPS = 12
+
+
+def outputs(system):
+    return {(n, v.name): c.values[v.name].copy() for n, c in system.components.items()
+            for v in c.variables if v.causality in ("output", "local")}
+
+
+def relative_difference(a, b):
+    worst = 0.0
+    for key, x in a.items():
+        scale = max(float(np.max(np.abs(x), initial=0.0)), 1e-300)
+        worst = max(worst, float(np.max(np.abs(x - b[key]), initial=0.0)) / scale)
+    return worst
+
+
+@pytest.mark.parametrize("scenario", ["isolated_hover", "coaxial_hover"])
+def test_scenario_with_every_component_as_fmu_is_identical_to_in_process(tmp_path, scenario):
+    try:
+        in_process = run_scenario(scenario, steps=STEPS, log_path=tmp_path / "a.mcap")
+    except RunError as exc:   # the physics components are still being written
+        pytest.skip(f"{scenario} does not run in-process yet: {exc}")
+    as_fmus = run_scenario(scenario, steps=STEPS, log_path=tmp_path / "b.mcap", fmu=True)
+    assert all(type(c).__name__ == "FmuComponent" for c in as_fmus.components.values())
+    a, b = outputs(in_process), outputs(as_fmus)
+    assert a.keys() == b.keys()
+    assert relative_difference(a, b) <= 1e-12
+
+
+def test_libcosim_runs_the_isolated_rotor_ssp_like_our_jacobi_master(tmp_path):
+    pytest.importorskip("libcosimpy")
+    from libcosimpy.CosimExecution import CosimExecution
+    quiet_libcosim()
+    # libcosim counts time in integer nanoseconds and gives the FMUs t = n_ns / 1e9; we compute
+    # t = k dt. With dt = 1/512 s = 1953125 ns both are exactly k/512, so the two engines give
+    # the components the same times to the bit (the inflow model rebuilds its propagator on
+    # thresholds, so a 1-ulp difference in t could flip a branch and move results by 1e-3).
+    dt = 1.0 / 512.0
+    text = Path(find_scenario("isolated_hover")).read_text().replace(
+        "step_deg = 1.0", f"step_s = {dt!r}")
+    assert f"step_s = {dt!r}" in text
+
+    sc = load_scenario(text)
+    summed = [c for c in sc.system.connections
+              if sum((d.dst, d.dst_var) == (c.dst, c.dst_var) for d in sc.system.connections) > 1]
+    assert not summed, "SSP cannot sum inputs"
+    master = Master(sc.system, MasterOptions(dt=dt, method="jacobi"))
+    master.initialize(0.0)
+    reference = {}
+    for _ in range(STEPS):
+        master.step()
+        for n, c in sc.system.components.items():
+            for v in c.variables:
+                if v.causality in ("output", "local"):
+                    for name, x in zip(scalar_names(v.name, v.shape), c.values[v.name].ravel()):
+                        reference.setdefault((n, name), []).append(float(x))
+    master.terminate()
+
+    sc = load_scenario(text)
+    path = export_ssp(sc.system, None, tmp_path / "isolated.ssp", build_dir=tmp_path / "fmus")
+    zipfile.ZipFile(path).extractall(tmp_path / "unpacked")
+    execution = CosimExecution.from_ssp_file(str(path), step_size=int(round(dt * 1e9)))
+    fmus = {n: tmp_path / "unpacked" / "resources" / f"{n}.fmu" for n in sc.system.components}
+    series = libcosim_run(execution, fmus, STEPS)
+
+    assert series.keys() == reference.keys()
+    errors = {key: np.abs(np.array(series[key]) - ref).max() / max(np.abs(ref).max(), 1e-300)
+              for key, ref in ((k, np.array(v)) for k, v in reference.items())}
+    worst = max(errors, key=errors.get)
+    print(f"libcosim vs our Jacobi master: worst relative difference {errors[worst]:.3g} in {worst}")
+    thrust = np.array(reference[("rotor", "thrust")])
+    assert thrust[-1] > 1000.0   # a loaded rotor, not a trivial run
+    assert errors[worst] <= 1e-9, worst
