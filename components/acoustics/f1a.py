@@ -49,7 +49,10 @@ def _arrival(x0, x1, x2, u0, u1, u2, dt_ref, y0, y1, y2, c):
     d2 = x2 + u2 * dt_ref - y2
     du = d0 * u0 + d1 * u1 + d2 * u2
     dd = d0 * d0 + d1 * d1 + d2 * d2
-    qa = c * c - (u0 * u0 + u1 * u1 + u2 * u2)
+    uu = u0 * u0 + u1 * u1 + u2 * u2
+    if uu == 0.0:
+        return math.sqrt(dd) / c, d0, d1, d2
+    qa = c * c - uu
     # c^2 s^2 = |d + u s|^2  ->  (c^2 - u^2) s^2 - 2 (d.u) s - d^2 = 0, the positive root
     s = (du + math.sqrt(du * du + qa * dd)) / qa
     return s, d0 + u0 * s, d1 + u1 * s, d2 + u2 * s
@@ -66,13 +69,16 @@ def _sample(kind, r0, r1, r2, r, v, a, jk, q1, q2, k, m, s1, s2, rho0, c, ic):
         return 0.0, 0.0, 1
     if r < R_MIN:
         return 0.0, 0.0, 2
-    ir = 1.0 / r
+    rv = r0 * v0 + r1 * v1 + r2 * v2
+    D = r - rv * ic                      # r (1 - M_r)
+    inv = 1.0 / (r * D)                  # one division for both 1/r and 1/(1 - M_r)
+    ir = D * inv
+    iom = r * r * inv
     rh0, rh1, rh2 = r0 * ir, r1 * ir, r2 * ir
     a0, a1, a2 = a[k, m, 0], a[k, m, 1], a[k, m, 2]
-    Mr = (rh0 * v0 + rh1 * v1 + rh2 * v2) * ic
+    Mr = rv * ir * ic
     ra = rh0 * a0 + rh1 * a1 + rh2 * a2
     Mdot_r = ra * ic
-    iom = 1.0 / (1.0 - Mr)
     f0, f1, f2 = q1[k, m, 0], q1[k, m, 1], q1[k, m, 2]
     g0, g1, g2 = q2[k, m, 0], q2[k, m, 1], q2[k, m, 2]
     if kind == KIND_COMPACT:
@@ -85,7 +91,7 @@ def _sample(kind, r0, r1, r2, r, v, a, jk, q1, q2, k, m, s1, s2, rho0, c, ic):
         pT = 0.0
         if s1 != 0.0:
             # thickness, Lopes 2016 compact form: rho0 V d2/dt2 (1/D), D = r (1 - M_r)
-            iD = ir * iom
+            iD = r * inv
             rj = rh0 * jk[k, m, 0] + rh1 * jk[k, m, 1] + rh2 * jk[k, m, 2]
             va = v0 * a0 + v1 * a1 + v2 * a2
             Dd = -c * Mr + c * M2 - r * ra * ic
