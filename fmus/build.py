@@ -142,7 +142,8 @@ def build_fmu(type_name: str, params: dict, out_dir, name: str | None = None, *,
         tmp = Path(tmp)
         spec_file = tmp / "component.json"
         spec_file.write_text(json.dumps(spec, indent=1))
-        raw = FmuBuilder.build_FMU(SLAVE_SCRIPT, dest=tmp / "raw.fmu", project_files=[spec_file],
+        raw = FmuBuilder.build_FMU(SLAVE_SCRIPT, dest=tmp / "raw.fmu",
+                                   project_files=[spec_file] + _bundled_packages(cls),
                                    canGetAndSetFMUstate=True, canSerializeFMUstate=True)
         partial = out_dir / f".{name}.fmu.partial"
         with zipfile.ZipFile(raw) as src, zipfile.ZipFile(partial, "w", zipfile.ZIP_DEFLATED) as dst:
@@ -153,6 +154,18 @@ def build_fmu(type_name: str, params: dict, out_dir, name: str | None = None, *,
                 dst.writestr(item.filename, data)
         os.replace(partial, target)
     return target
+
+
+def _bundled_packages(cls) -> list[Path]:
+    """Source of ``cosim`` and, for our own component types, ``components``, copied into the
+    FMU's resources/ (on sys.path when it loads), so that the FMU runs on a Python that has
+    numpy/scipy/numba but not rotorcosim. Where rotorcosim is already imported, it is used."""
+    import cosim
+    packages = [Path(cosim.__file__).parent]
+    top = cls.__module__.split(".")[0]
+    if top == "components":
+        packages.append(Path(importlib.import_module(top).__file__).parent)
+    return packages
 
 
 def _defaults(cls) -> dict | None:

@@ -76,3 +76,21 @@ def test_unknown_type_and_bad_parameters_are_clear_errors(tmp_path):
         build_fmu("masss", {}, tmp_path)
     with pytest.raises(BuildError, match="FMU 'm'.*'mass' rejects its parameters"):
         build_fmu("mass", {}, tmp_path, name="m")
+
+
+def test_fmu_brings_its_own_rotorcosim_code(example_fmus, tmp_path):
+    """In a fresh Python that has not imported rotorcosim, the FMU runs on the copy of cosim/ and
+    components/ in its resources/ (it needs numpy, not an installed rotorcosim)."""
+    import os
+    import subprocess
+    import sys
+    code = ("import sys, fmpy\n"
+            f"r = fmpy.simulate_fmu({str(example_fmus['mass'])!r}, stop_time=0.1, step_size=0.1,"
+            " start_values={'force': 1.0})\n"
+            "print(r['x'][-1]); print(sys.modules['cosim'].__file__)\n")
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
+    out = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, env=env, check=True,
+                         capture_output=True, text=True).stdout.split()
+    p = EXAMPLES["mass"]
+    assert float(out[0]) == pytest.approx(p["x0"] + p["v0"] * 0.1 + 0.5 / p["mass"] * 0.01, rel=1e-12)
+    assert out[1].endswith(os.path.join("resources", "cosim", "__init__.py"))
