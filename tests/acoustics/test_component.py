@@ -86,3 +86,47 @@ def test_nan_loads_stop_the_component_with_the_input_named():
     comp["rot_f_fluid_b"] = np.nan
     with pytest.raises(ComponentError, match="rot_f_fluid_b"):
         comp.step(0.0, 1e-4)
+
+
+def _rz(a):
+    c, s = np.cos(a), np.sin(a)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+def test_rotation_carried_by_the_vehicle_frame_equals_rotation_of_the_blades():
+    """Blades fixed in B on a body spinning at Omega about z (R_gb, omega_b) must sound like the
+    same blades rotating in a fixed body; two identical rotors sum coherently to twice one."""
+    params = validate({"rotors": {"r1": [NB, 4], "r2": [NB, 4]}, "observers": OBS[:1]},
+                      Acoustics.params_schema)
+    spin, still = Acoustics("spin", **params), Acoustics("still", **params)
+    dt = 2 * np.pi / OMEGA / 360
+    for comp in (spin, still):
+        comp.initialize(0.0)
+    for k in range(900):
+        t = (k + 1) * dt
+        _feed_rotor(still, "r1", t, rotating=True)
+        _feed_rotor(still, "r2", t, rotating=True)
+        _feed_rotor(spin, "r1", t, rotating=False)
+        _feed_rotor(spin, "r2", t, rotating=False)
+        spin["x_g"], spin["v_g"], spin["R_gb"], spin["omega_b"] = 0.0, 0.0, _rz(OMEGA * t), [0, 0, OMEGA]
+        still["x_g"], still["v_g"], still["R_gb"], still["omega_b"] = 0.0, 0.0, np.eye(3), 0.0
+        spin.step(k * dt, dt)
+        still.step(k * dt, dt)
+    a, b = spin.pressure("total"), still.pressure("total")
+    n = min(a.shape[1], b.shape[1])
+    sel = slice(n // 2, n)
+    assert np.max(np.abs(a[:, sel] - b[:, sel])) < 1e-9 * np.ptp(b[:, sel])
+    assert np.allclose(still.pressure("total", rotor="r1") * 2, b)
+
+
+def _feed_rotor(comp, r, t, rotating):
+    psi = (OMEGA * t if rotating else 0.0) + 2 * np.pi * np.arange(NB) / NB
+    er = np.stack([np.cos(psi), np.sin(psi), 0 * psi], -1)[:, None, :]
+    et = np.stack([-np.sin(psi), np.cos(psi), 0 * psi], -1)[:, None, :]
+    rr = RADIUS[None, :, None]
+    w = OMEGA if rotating else 0.0
+    comp[f"{r}_x_elem_b"] = HUB_B + rr * er
+    comp[f"{r}_v_elem_b"] = w * rr * et
+    comp[f"{r}_a_elem_b"] = -w ** 2 * rr * er
+    comp[f"{r}_f_fluid_b"] = LOADS[None, :, 0:1] * er + LOADS[None, :, 1:2] * et + LOADS[None, :, 2:3] * np.array([0, 0, 1.0])
+    comp[f"{r}_area_elem"], comp[f"{r}_dr_elem"] = AREA, DR
