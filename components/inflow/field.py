@@ -35,28 +35,29 @@ EDGE_EPS = 1e-7   # points closer than this (in ν and η) to the rim are evalua
 
 
 @njit(cache=True)
-def _basis(x, y, z, nb, mmax, khat, imh, glt, glw, p, pt, sdp, q, dq, val, gr, gz, gt, trig):
+def _basis(x, y, z, nb, mmax, khat, imh, glt, glw, p, pt, sdp, q, dq, val, gr, gz, gt, trig, work):
     """Per-point tables for Φ_k^m = P̄_k^m(ν) Q̄_k^m(iη) {cos, sin} mψ, k ≤ nb, m ≤ mmax.
     Fills (layout [m, k]): val = P̄Q̄, gr = ∂/∂r, gz = ∂/∂z, gt = (P̄Q̄)/r (m ≥ 1);
-    trig[0, m] = cos mψ, trig[1, m] = sin mψ; returns (cos ψ, sin ψ).
+    trig[0, m] = cos mψ, trig[1, m] = sin mψ; work: scratch (4, 64); returns (cos ψ, sin ψ).
     Chain rule (r² = (1−ν²)(1+η²), z = νη), s = √(1−ν²), u = √(1+η²):
       f_r = u[−ν (s P̄') Q̄ + η s P̄ Q̄'] / (ν²+η²),  f_z = [η s (s P̄') Q̄ + ν u² P̄ Q̄'] / (ν²+η²)."""
     nu, eta, psi = ellipsoidal(x, y, z)
     if nu < EDGE_EPS and eta < EDGE_EPS:
         nu, eta = EDGE_EPS, EDGE_EPS
     pbar_table(nu, nb, mmax, p, pt, sdp)
-    qbar_table(eta, nb, mmax, khat, imh, glt, glw, q, dq)
+    qbar_table(eta, nb, mmax, khat, imh, glt, glw, q, dq, work)
+    inv = 1.0 / (nu * nu + eta * eta)
     s = math.sqrt(max(0.0, 1.0 - nu * nu))
     u = math.sqrt(1.0 + eta * eta)
-    den = nu * nu + eta * eta
+    iu = 1.0 / u
     for m in range(mmax + 1):
         trig[0, m] = math.cos(m * psi)
         trig[1, m] = math.sin(m * psi)
         for k in range(m, nb + 1):
             val[m, k] = p[m, k] * q[m, k]
-            gr[m, k] = u * (-nu * sdp[m, k] * q[m, k] + eta * s * p[m, k] * dq[m, k]) / den
-            gz[m, k] = (eta * s * sdp[m, k] * q[m, k] + nu * u * u * p[m, k] * dq[m, k]) / den
-            gt[m, k] = pt[m, k] * q[m, k] / u if m > 0 else 0.0
+            gr[m, k] = u * (-nu * sdp[m, k] * q[m, k] + eta * s * p[m, k] * dq[m, k]) * inv
+            gz[m, k] = (eta * s * sdp[m, k] * q[m, k] + nu * u * u * p[m, k] * dq[m, k]) * inv
+            gt[m, k] = pt[m, k] * q[m, k] * iu if m > 0 else 0.0
     return math.cos(psi), math.sin(psi)
 
 
@@ -112,7 +113,7 @@ def _coef_at(hist_t, hist, head, count, tq, si, out):
 def _lifted(x, y, z, t, fwd, ex, ez, zlift, vconv, hist_t, hist, head, count, nb, mmax,
             khat, imh, glt, glw, lu, lw, w):
     """ℓ at a point with z ≥ 0 for the forward (fwd) or adjoint field at time t (module doc)."""
-    p, pt, sdp, q, dq, val, gr, gz, gt, trig, cv, cg, cp = w
+    p, pt, sdp, q, dq, val, gr, gz, gt, trig, cv, cg, cp, wk = w
     sv, sg, sp = (0, 1, 4) if fwd else (2, 3, 5)
     lx = ly = lz = 0.0
     s1 = 0.0
@@ -122,7 +123,7 @@ def _lifted(x, y, z, t, fwd, ex, ez, zlift, vconv, hist_t, hist, head, count, nb
         for g in range(lu.shape[0]):
             s = s1 * lu[g] * lu[g]
             cpsi, spsi = _basis(x + s * ex, y, z + s * ez, nb, mmax, khat, imh, glt, glw,
-                                p, pt, sdp, q, dq, val, gr, gz, gt, trig)
+                                p, pt, sdp, q, dq, val, gr, gz, gt, trig, wk)
             gx, gy, gzz = _contract(cp, cp, nb, mmax, cpsi, spsi, val, gr, gz, gt, trig, False)
             f = 2.0 * s1 * lu[g] * lw[g]
             lx -= f * gx
@@ -131,7 +132,7 @@ def _lifted(x, y, z, t, fwd, ex, ez, zlift, vconv, hist_t, hist, head, count, nb
     _coef_at(hist_t, hist, head, count, t - s1 / vconv, sv, cv)
     _coef_at(hist_t, hist, head, count, t - s1 / vconv, sg, cg)
     cpsi, spsi = _basis(x + s1 * ex, y, z + s1 * ez, nb, mmax, khat, imh, glt, glw,
-                        p, pt, sdp, q, dq, val, gr, gz, gt, trig)
+                        p, pt, sdp, q, dq, val, gr, gz, gt, trig, wk)
     a, b, c = _contract(cv, cg, nb, mmax, cpsi, spsi, val, gr, gz, gt, trig, True)
     return lx + a, ly + b, lz + c
 
@@ -147,7 +148,8 @@ def field_kernel(pts, chi, vconv, t, zlift, hist_t, hist, head, count, nb, mmax,
     shp = (mmax + 2, nb + 2)
     w = (np.zeros(shp), np.zeros(shp), np.zeros(shp), np.zeros(shp), np.zeros(shp),
          np.zeros(shp), np.zeros(shp), np.zeros(shp), np.zeros(shp), np.zeros((2, mmax + 1)),
-         np.zeros(hist.shape[2:]), np.zeros(hist.shape[2:]), np.zeros(hist.shape[2:]))
+         np.zeros(hist.shape[2:]), np.zeros(hist.shape[2:]), np.zeros(hist.shape[2:]),
+         np.zeros((4, 64)))
     for i in range(pts.shape[0]):
         x, y, z = pts[i, 0], pts[i, 1], pts[i, 2]
         if not (math.isfinite(x) and math.isfinite(y) and math.isfinite(z)):

@@ -29,11 +29,12 @@ def pressure_gradient(pts, coef, nb, mmax, khat, imh, glt, glw, out):
     p, pt, sdp, q, dq = np.zeros(shp), np.zeros(shp), np.zeros(shp), np.zeros(shp), np.zeros(shp)
     val, gr, gz, gt = np.zeros(shp), np.zeros(shp), np.zeros(shp), np.zeros(shp)
     trig = np.zeros((2, mmax + 1))
+    work = np.zeros((4, 64))
     for i in range(pts.shape[0]):
         z = pts[i, 2]
         below = z < 0.0
         cpsi, spsi = _basis(pts[i, 0], pts[i, 1], abs(z), nb, mmax, khat, imh, glt, glw,
-                            p, pt, sdp, q, dq, val, gr, gz, gt, trig)
+                            p, pt, sdp, q, dq, val, gr, gz, gt, trig, work)
         gx, gy, gzz = _contract(coef, coef, nb, mmax, cpsi, spsi, val, gr, gz, gt, trig, False)
         if below:
             gx, gy = -gx, -gy

@@ -83,6 +83,39 @@ def im_half_pi_table(mmax: int) -> np.ndarray:
     return out
 
 
+MBIG, NBIG = NMAX_SUPPORTED + 2, 520
+
+
+def _khat_big() -> np.ndarray:
+    """K̂_n^m for m < MBIG, n < NBIG (Miller's recursion starts far above the top index), by
+    K̂_(n+1)^m = 1 / (((n+1)² − m²) K̂_n^m) from the diagonal K̂_m^m."""
+    out = np.zeros((MBIG, NBIG))
+    for m in range(MBIG):
+        out[m, m] = khat_coef(m, m)
+        for n in range(m, NBIG - 1):
+            out[m, n + 1] = 1.0 / (((n + 1.0) ** 2 - m * m) * out[m, n])
+    return out
+
+
+def _pbar_coefficients():
+    """a_n^m = √((4n²−1)/(n²−m²)), 1/a_(n−1)^m and the derivative factor
+    √((2n+1)(n+m)(n−m)/(2n−1)) for the P̄ recurrences (layout [m, n])."""
+    a = np.zeros((MBIG + 1, MBIG + 2))
+    ainv_prev = np.zeros_like(a)
+    kd = np.zeros_like(a)
+    for m in range(MBIG + 1):
+        for n in range(m + 1, MBIG + 2):
+            a[m, n] = math.sqrt((4.0 * n * n - 1.0) / (n * n - m * m))
+            kd[m, n] = math.sqrt((2.0 * n + 1.0) * (n + m) * (n - m) / (2.0 * n - 1.0))
+        for n in range(m + 2, MBIG + 2):
+            ainv_prev[m, n] = 1.0 / a[m, n - 1]
+    return a, ainv_prev, kd
+
+
+KH_BIG = _khat_big()
+PB_A, PB_AINV, PB_KD = _pbar_coefficients()
+
+
 @njit(cache=True)
 def ellipsoidal(x, y, z):
     """(ν, η, ψ) of a point with z ≥ 0 (INFLOW-APPENDIX.md §1, round-off safe branches).
@@ -134,45 +167,61 @@ def pbar_table(nu, nmax, mmax, p, pt, sdp):
             p[m, m + 1] = c * nu * d0
             pt[m, m + 1] = c * nu * dt0
         for n in range(m + 2, nmax + 1):
-            an = math.sqrt((4.0 * n * n - 1.0) / (n * n - m * m))
-            an1 = math.sqrt((4.0 * (n - 1) ** 2 - 1.0) / ((n - 1) ** 2 - m * m))
-            p[m, n] = an * (nu * p[m, n - 1] - p[m, n - 2] / an1)
-            pt[m, n] = an * (nu * pt[m, n - 1] - pt[m, n - 2] / an1)
+            an = PB_A[m, n]
+            ai = PB_AINV[m, n]
+            p[m, n] = an * (nu * p[m, n - 1] - p[m, n - 2] * ai)
+            pt[m, n] = an * (nu * pt[m, n - 1] - pt[m, n - 2] * ai)
     for m in range(0, min(mmax, nmax) + 1):
         for n in range(m, nmax + 1):
             if m == 0:
                 sdp[0, n] = math.sqrt(n * (n + 1.0)) * p[1, n] if n >= 1 else 0.0
             else:
-                kk = math.sqrt((2.0 * n + 1.0) * (n + m) * (n - m) / (2.0 * n - 1.0)) if n > m else 0.0
                 prev = pt[m, n - 1] if n > m else 0.0
-                sdp[m, n] = -n * nu * pt[m, n] + kk * prev
+                sdp[m, n] = -n * nu * pt[m, n] + PB_KD[m, n] * prev
 
 
 @njit(cache=True)
-def _qmm(m, eta, im_half_pi, gl_t, gl_w):
-    """Q̄_m^m(iη) and dQ̄_m^m/dη (module docstring), η > 0."""
+def _qmm_all(eta, mmax, im_half_pi, gl_t, gl_w, qmm, dqmm, r2, pw):
+    """Q̄_m^m(iη) and dQ̄_m^m/dη for m = 0 … mmax (module docstring), η > 0, into qmm, dqmm.
+    J_m = ∫₀¹ (sin(u₀t)/sin u₀)^(2m) dt by Gauss-Legendre; the powers are running products."""
     u0 = math.atan2(1.0, eta)
     su0 = math.sin(u0)
-    j = 0.0  # ∫₀¹ (sin(u₀t)/sin u₀)^(2m) dt
-    for i in range(gl_t.shape[0]):
+    npt = gl_t.shape[0]
+    for i in range(npt):
         ratio = math.sin(u0 * gl_t[i]) / su0
-        j += gl_w[i] * ratio ** (2 * m)
+        r2[i] = ratio * ratio
+        pw[i] = gl_w[i]
     opq = 1.0 + eta * eta
-    scale = opq ** (-0.5 * m) / im_half_pi[m]
-    q = u0 * j * scale
-    dq = (m * eta * q - scale) / opq
-    return q, dq
+    sq = math.sqrt(opq)
+    fac = 1.0
+    for m in range(mmax + 1):
+        if m > 0:
+            for i in range(npt):
+                pw[i] *= r2[i]
+            fac /= sq
+        j = 0.0
+        for i in range(npt):
+            j += pw[i]
+        scale = fac / im_half_pi[m]
+        q = u0 * j * scale
+        qmm[m] = q
+        dqmm[m] = (m * eta * q - scale) / opq
 
 
 @njit(cache=True)
-def qbar_table(eta, nmax, mmax, khat, im_half_pi, gl_t, gl_w, q, dq):
+def qbar_table(eta, nmax, mmax, khat, im_half_pi, gl_t, gl_w, q, dq, work):
     """Normalised Legendre functions of the second kind Q̄_n^m(iη) and dQ̄_n^m/dη, η ≥ 0.
 
     khat[m, n] = K̂_n^m for n ≤ nmax + 1 (shape (≥ mmax+1, ≥ nmax+2)); im_half_pi[m] = I_m(π/2).
     Layouts [m, n], shape at least (mmax + 1, nmax + 2): q[m, n] for m ≤ n ≤ nmax + 1 and
-    dq[m, n] for m ≤ n ≤ nmax (entries with n < m untouched).
+    dq[m, n] for m ≤ n ≤ nmax (entries with n < m untouched). work: scratch of shape
+    (4, ≥ max(len(gl_t), mmax + 1)).
     """
     ntop = nmax + 1
+    qmm_all = work[2]
+    dqmm_all = work[3]
+    if eta > 0.0:
+        _qmm_all(eta, mmax, im_half_pi, gl_t, gl_w, qmm_all, dqmm_all, work[0], work[1])
     for m in range(0, mmax + 1):
         if m > ntop:
             break
@@ -182,7 +231,7 @@ def qbar_table(eta, nmax, mmax, khat, im_half_pi, gl_t, gl_w, q, dq):
             for n in range(m, nmax + 1):
                 dq[m, n] = -1.0 / khat[m, n]
             continue
-        qmm, dqmm = _qmm(m, eta, im_half_pi, gl_t, gl_w)
+        qmm, dqmm = qmm_all[m], dqmm_all[m]
         opq = 1.0 + eta * eta
         if eta < 0.1:
             # forward recurrence, stable enough at small η
@@ -193,34 +242,26 @@ def qbar_table(eta, nmax, mmax, khat, im_half_pi, gl_t, gl_w, q, dq):
             for n in range(m + 1, ntop):
                 q[m, n + 1] = q[m, n - 1] - (2.0 * n + 1.0) * khat[m, n] * eta * q[m, n]
         else:
-            # Miller's backward recurrence from k extra indices, normalised by Q̄_m^m
+            # Miller's backward recurrence from k extra indices, normalised by Q̄_m^m;
+            # Q̄_(n−1) = Q̄_(n+1) + (2n+1) K̂_n η Q̄_n with K̂ from the precomputed table
             k = int(20.0 / math.asinh(eta)) + 4
-            nstart = ntop + k
+            nstart = min(ntop + k, NBIG - 1)
             hi = 0.0
             mid = 1e-280
-            # K̂ beyond the table by its two-step ratio K̂_(n)K̂_(n+1) = 1/((n+1)²−m²)
-            kh_hi = khat[m, ntop]
-            kh = kh_hi
-            # walk K̂ up to nstart
-            for n in range(ntop, nstart):
-                kh = 1.0 / (((n + 1.0) ** 2 - m * m) * kh)
-            # now kh = K̂_nstart; recurrence Q̄_(n−1) = Q̄_(n+1) + (2n+1) K̂_n η Q̄_n
-            n = nstart
-            while n > m:
-                low = hi + (2.0 * n + 1.0) * kh * eta * mid
+            for n in range(nstart, m, -1):
+                low = hi + (2.0 * n + 1.0) * KH_BIG[m, n] * eta * mid
                 hi = mid
                 mid = low
-                kh = 1.0 / ((n * n - m * m) * kh)  # K̂_(n−1)
-                n -= 1
-                if n <= ntop:
-                    q[m, n] = mid
-                if n + 1 <= ntop:
-                    q[m, n + 1] = hi
+                if n - 1 <= ntop:
+                    q[m, n - 1] = mid
+                    if n <= ntop:
+                        q[m, n] = hi
                 if abs(mid) > 1e250:
                     mid *= 1e-250
                     hi *= 1e-250
-                    for i in range(n, ntop + 1):
-                        q[m, i] *= 1e-250
+                    for i in range(n - 1, ntop + 1):
+                        if i >= m:
+                            q[m, i] *= 1e-250
             f = qmm / q[m, m]
             for i in range(m, ntop + 1):
                 q[m, i] *= f
@@ -260,9 +301,10 @@ def qbar(n: int, m: int, eta) -> np.ndarray:
     kh, imh = _tables(n)
     q = np.zeros((m + 1, n + 2))
     dq = np.zeros((m + 1, n + 2))
+    work = np.zeros((4, 64))
     out = np.empty_like(eta)
     for i, e in enumerate(eta):
-        qbar_table(float(e), n, m, kh, imh, GL_T, GL_W, q, dq)
+        qbar_table(float(e), n, m, kh, imh, GL_T, GL_W, q, dq, work)
         out[i] = q[m, n]
     return out
 
@@ -273,8 +315,9 @@ def dqbar(n: int, m: int, eta) -> np.ndarray:
     kh, imh = _tables(n)
     q = np.zeros((m + 1, n + 2))
     dq = np.zeros((m + 1, n + 2))
+    work = np.zeros((4, 64))
     out = np.empty_like(eta)
     for i, e in enumerate(eta):
-        qbar_table(float(e), n, m, kh, imh, GL_T, GL_W, q, dq)
+        qbar_table(float(e), n, m, kh, imh, GL_T, GL_W, q, dq, work)
         out[i] = dq[m, n]
     return out
