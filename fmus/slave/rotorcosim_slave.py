@@ -24,6 +24,8 @@ import json
 import pickle
 from pathlib import Path
 
+import numpy as np
+
 from pythonfmu import Fmi2Slave
 from pythonfmu.enums import Fmi2Causality, Fmi2Initial, Fmi2Variability
 from pythonfmu.variables import Boolean, Integer, Real, String
@@ -78,6 +80,7 @@ class RotorcosimSlave(Fmi2Slave):
         self.before_initialize = None   # component state before its first initialize()
         self.set_names = set()
         self.refs = []           # value reference -> ("param", key, index, kind) | ("var", name, flat index)
+        self.plans = {}          # tuple of value references -> _plan
         self.component = self._make_component(self.params)
         self._register_params()
         self._register_component_variables()
@@ -132,27 +135,58 @@ class RotorcosimSlave(Fmi2Slave):
                 self._add(Real(fmi_name, **kw), ("var", v.name, flat))
 
     # ----- values ---------------------------------------------------------------------------
+    def _plan(self, vrs):
+        """For a list of component-variable references: [(name, flat indices, positions)], and
+        whether any is an output or local; None if some reference is a structural parameter.
+        Masters ask for the same lists every step, so plans are cached."""
+        key = tuple(vrs)
+        plan = self.plans.get(key)
+        if plan is None and key not in self.plans:
+            refs = [self.refs[vr] for vr in key]
+            if all(r[0] == "var" for r in refs):
+                by_name = {}
+                for pos, r in enumerate(refs):
+                    by_name.setdefault(r[1], ([], []))
+                    by_name[r[1]][0].append(r[2])
+                    by_name[r[1]][1].append(pos)
+                computed = any(self.component.variable(n).causality in ("output", "local")
+                               for n in by_name)
+                plan = ([(n, np.array(i), np.array(p)) for n, (i, p) in by_name.items()], computed)
+            self.plans[key] = plan
+        return plan
+
     def _get(self, vrs, kind):
+        plan = self._plan(vrs)
+        if plan is not None:
+            if plan[1] and self.in_initialization and self.initialization_stale:
+                self._initialize_component()
+            out = np.empty(len(vrs))
+            for name, index, pos in plan[0]:
+                out[pos] = self.component.values[name].reshape(-1)[index]
+            return [kind(x) for x in out] if kind is not float else out.tolist()
         out = []
         for vr in vrs:
             ref = self.refs[vr]
-            if ref[0] == "var" and self.in_initialization and self.initialization_stale and \
-                    self.component.variable(ref[1]).causality in ("output", "local"):
-                self._initialize_component()
             if ref[0] == "var":
-                out.append(float(self.component.values[ref[1]].flat[ref[2]]))
+                out.append(kind(self._get([vr], float)[0]))
             else:
-                value = self.params[ref[1]] if ref[2] is None else _get_nested(self.params[ref[1]], ref[2])
+                value = _get_nested(self.params[ref[1]], ref[2] or ())
                 out.append(kind(value))
         return out
 
     def _set(self, vrs, values):
+        self.initialization_stale = True
+        plan = self._plan(vrs)
+        if plan is not None:
+            values = np.asarray(values, dtype=float)
+            for name, index, pos in plan[0]:
+                self.component.values[name].flat[index] = values[pos]
+                self.set_names.add(name)
+            return
         for vr, value in zip(vrs, values):
             ref = self.refs[vr]
-            self.initialization_stale = True
             if ref[0] == "var":
-                self.component.values[ref[1]].flat[ref[2]] = value
-                self.set_names.add(ref[1])
+                self._set([vr], [value])
             else:
                 value = ref[3](value)
                 if not ref[2]:
@@ -268,5 +302,4 @@ class RotorcosimSlave(Fmi2Slave):
 
 
 def _ndindex(shape):
-    import numpy as np
     return list(np.ndindex(*shape)) if shape else [()]
