@@ -88,6 +88,7 @@ def read_fmu(path) -> "fmpy.model_description.ModelDescription":
         kind = "model exchange only" if md.modelExchange is not None else "no interface"
         raise FmuError(f"{label}: it is {kind}; a co-simulation FMU (<CoSimulation>) is needed "
                        f"because the master steps FMUs with fmi2DoStep")
+    _check_slave_guid(path, md.guid, label)
     platforms = fmpy.supported_platforms(str(path))
     if fmpy.platform not in platforms:
         binaries = [p for p in platforms if p != "c-code"] or ["none"]
@@ -95,6 +96,19 @@ def read_fmu(path) -> "fmpy.model_description.ModelDescription":
         raise FmuError(f"{label}: no binary for this platform {fmpy.platform!r}; it has binaries "
                        f"for {', '.join(binaries)}{hint}")
     return md
+
+
+def _check_slave_guid(path, guid, label) -> None:
+    """Our FMUs (fmus/) carry the GUID in resources/component.json too: pythonfmu's binary does
+    not compare the GUID given to fmi2Instantiate, so we compare the two here."""
+    import json
+    with zipfile.ZipFile(path) as z:
+        if "resources/component.json" not in z.namelist():
+            return
+        theirs = json.loads(z.read("resources/component.json")).get("guid")
+    if theirs and theirs != guid:
+        raise FmuError(f"{label}: GUID mismatch: modelDescription.xml says {guid} but the slave "
+                       f"(resources/component.json) was built as {theirs}; rebuild the FMU")
 
 
 class _Group:
@@ -206,7 +220,7 @@ class _Buffers:
 
     def unpack(self, values):
         for name, a, b, shape in self.layout:
-            values[name][...] = self.view[a:b].reshape(shape).astype(float)
+            values[name][...] = self.view[a:b].reshape(shape)
 
 
 class FmuComponent(Component):
@@ -223,11 +237,9 @@ class FmuComponent(Component):
         if "fmu" not in params:
             raise FmuError(f"component {self.name!r}: FmuComponent needs fmu = \"path.fmu\"")
         self.fmu_path = Path(params["fmu"]).resolve()
-        self.label = f"FMU {self.name!r} ({self.fmu_path})"
         self.model_description = md = read_fmu(self.fmu_path)
         self.label = f"FMU {self.name!r} ({self.fmu_path.name}, model {md.modelName!r})"
         groups = _group_scalars(md, self.label, dict(params.get("units") or {}))
-        self._groups = {g.name: g for g in groups}
         self._fmi_parameters = self._parameter_values(md, dict(params.get("parameters") or {}))
         self._fmu = None
         self._failed, self._failed_status = None, None   # the call that returned error/fatal

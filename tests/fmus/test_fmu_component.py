@@ -125,3 +125,18 @@ def test_unknown_parameter_and_variable_names_are_clear_errors(tmp_path):
         FmuComponent("x", fmu=str(m.fmu_path), parameters={"params.mas": 1.0})
     with pytest.raises(FmuError, match=r"m\.fmu.*no variable 'forse'.*did you mean: force"):
         m.variable("forse")
+
+
+def test_our_fmu_with_a_foreign_model_description_guid_is_refused(tmp_path):
+    import zipfile
+    (m,) = as_fmu_components([Mass("m", mass=2.0)], tmp_path).values()
+    forged = tmp_path / "forged.fmu"
+    with zipfile.ZipFile(m.fmu_path) as src, zipfile.ZipFile(forged, "w") as dst:
+        for item in src.namelist():
+            data = src.read(item)
+            if item == "modelDescription.xml":
+                guid = m.model_description.guid
+                data = data.replace(guid.encode(), b"{11111111-2222-3333-4444-555555555555}")
+            dst.writestr(item, data)
+    with pytest.raises(FmuError, match=r"forged\.fmu.*GUID mismatch.*\{1111.*rebuild"):
+        FmuComponent("m", fmu=str(forged))
