@@ -1,0 +1,108 @@
+"""Coaxial and main/tail rotors co-simulated with their finite-state inflows (reduced
+resolution): trim meets its targets; without interaction the coaxial rotors are mirror images
+(seed 000 Fig. 5); with it the upper rotor induces more on the lower than the reverse (seed 000
+Figs. 6-7), the hover inflow stays axisymmetric, and the induced-power interference factor lies
+between 1 and sqrt(2) (momentum theory); the tail rotor feels the main rotor's wake and not the
+reverse (seed 000 §4.3)."""
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+pytest.importorskip("components.inflow.component")
+from cosim.api import RunError, run_scenario  # noqa: E402
+from cosim.scenario import load_scenario  # noqa: E402
+
+SCEN = Path(__file__).resolve().parents[2] / "scenarios"
+# the inflow's off-disk field is singular while its mass flow starts from zero (first steps):
+# interacting runs stop there until components/inflow floors it; only that failure is expected
+inflow_start = pytest.mark.xfail(raises=RunError, strict=False,
+                                 reason="inflow probe field diverges at lambda_m = 0 (first step)")
+
+
+def _coax(name, revs, step_deg=6.0, ne=10, extra=None):
+    over = {"run.step_deg": step_deg, "rotors.0.n_elements": ne, "rotors.1.n_elements": ne,
+            "components.trim.settle_revs": 2.0}
+    over.update(extra or {})
+    sc = load_scenario(SCEN / f"{name}.toml", overrides=over)
+    c = sc.system.components
+    per_rev = round(360 / step_deg)
+    rec = {"events": []}
+    keys = ("thrust", "torque", "power_induced", "v_induced_b", "inflow_mean", "moment_hub_b")
+
+    def on_step(system, i, t):
+        rec["events"] += c["trim"].events()
+        for n in ("upper", "lower"):
+            for k in keys:
+                rec.setdefault((n, k), []).append(np.array(c[n][k]))
+        if "upper_inflow" in c and "v_probe_lower_b" in c["upper_inflow"].values:
+            rec.setdefault("on_lower_by_upper", []).append(np.array(c["upper_inflow"]["v_probe_lower_b"]))
+            rec.setdefault("on_upper_by_lower", []).append(np.array(c["lower_inflow"]["v_probe_upper_b"]))
+
+    run_scenario(None, scenario=sc, revolutions=revs, on_step=on_step)
+    last = {k: np.mean(v[-per_rev:], axis=0) for k, v in rec.items() if k != "events"}
+    return sc, rec, last, per_rev
+
+
+def test_noninteracting_coaxial_rotors_are_mirror_images_and_meet_the_trim():
+    sc, rec, last, _ = _coax("coaxial_hover_noninteracting", revs=14)
+    trim = sc.system.components["trim"]
+    assert trim["converged"] == 1.0
+    ev = [e for e in rec["events"] if e["kind"] == "trim_iteration"][-1]
+    assert abs(ev["normalized"]["total_thrust"]) <= 0.005
+    assert abs(ev["normalized"]["yaw_balance"]) <= 0.005
+    assert last[("upper", "thrust")] == pytest.approx(last[("lower", "thrust")], rel=1e-9)
+    assert last[("upper", "torque")] == pytest.approx(last[("lower", "torque")], rel=1e-9)
+    np.testing.assert_allclose(last[("upper", "v_induced_b")][..., 2],
+                               last[("lower", "v_induced_b")][..., 2], rtol=1e-9, atol=1e-9)
+
+
+@inflow_start
+def test_upper_rotor_induces_more_on_the_lower_than_the_reverse_in_hover():
+    sc, rec, last, per_rev = _coax("coaxial_hover", revs=14)
+    assert sc.system.components["trim"]["converged"] == 1.0
+    down_on_lower = -last["on_lower_by_upper"][..., 2].mean()
+    down_on_upper = -last["on_upper_by_lower"][..., 2].mean()
+    assert down_on_lower > down_on_upper > 0.0
+    # hover inflow stays axisymmetric: every blade sees the same inflow, steady over a rev
+    for n in ("upper", "lower"):
+        w = np.array(rec[(n, "v_induced_b")][-per_rev:])[..., 2]      # [time, blade, element]
+        np.testing.assert_allclose(w[:, 1:], w[:, :1].repeat(w.shape[1] - 1, axis=1),
+                                   rtol=0.02, atol=0.02 * np.abs(w).max())
+        assert np.std(w.mean(axis=(1, 2))) < 0.02 * np.abs(w.mean())
+
+
+@inflow_start
+def test_coaxial_hover_induced_power_interference_factor_is_between_one_and_root_two():
+    _, _, with_i, _ = _coax("coaxial_hover", revs=14)
+    _, _, without, _ = _coax("coaxial_hover_noninteracting", revs=14)
+    total_t = with_i[("upper", "thrust")] + with_i[("lower", "thrust")]
+    total_t0 = without[("upper", "thrust")] + without[("lower", "thrust")]
+    assert total_t == pytest.approx(total_t0, rel=0.01)          # trimmed to the same thrust
+    p_pair = with_i[("upper", "power_induced")] + with_i[("lower", "power_induced")]
+    p_iso = without[("upper", "power_induced")] + without[("lower", "power_induced")]
+    kappa_int = p_pair / p_iso
+    print(f"coaxial hover induced-power interference factor: {kappa_int:.4f}")
+    assert 1.0 < kappa_int < math.sqrt(2.0)
+
+
+@inflow_start
+def test_main_rotor_is_unaffected_by_the_tail_rotor_which_sees_its_wake():
+    over = {"run.step_deg": 6.0, "rotors.0.n_elements": 10, "rotors.1.n_elements": 8,
+            "rotors.1.substeps": 1, "rotors.0.inflow": {"n_order": 4},
+            "rotors.1.inflow": {"n_order": 4}}
+    runs = {}
+    for name in ("main_tail", "main_tail_noninteracting"):
+        sc = load_scenario(SCEN / f"{name}.toml", overrides=over)
+        c = sc.system.components
+        run_scenario(None, scenario=sc, steps=120)
+        runs[name] = {k: np.array(c["main"][k]) for k in ("thrust", "lift_span")}
+        if name == "main_tail":
+            v = np.array(c["main_inflow"]["v_probe_tail_b"])              # [blade, element, 3]
+            shaft = np.array(c["tail"].model.z_h)
+            in_plane = v - (v @ shaft)[..., None] * shaft
+            runs["in_plane"] = np.linalg.norm(in_plane, axis=-1).mean()
+    np.testing.assert_allclose(runs["main_tail"]["lift_span"],
+                               runs["main_tail_noninteracting"]["lift_span"], rtol=1e-12)
+    assert runs["in_plane"] > 0.5          # m/s: the main rotor's downwash lies in the tail disk
