@@ -24,7 +24,8 @@ import numpy as np
 from cosim.component import Component, ComponentError, Variable
 from cosim.schema import Field
 
-from .f1a import AcousticsError, _raise_status, stream_step
+from .f1a import KIND_COMPACT, KIND_PANEL, AcousticsError, _raise_status, stream_step
+from .noncompact import _section_axes, chordwise_points, panel_points
 from .observers import build_observers
 
 
@@ -51,6 +52,15 @@ class Acoustics(Component):
                                 doc="t_out = t + dt - delay; 0: from the geometry at the first step"),
         "inputs_at": Field(str, default="end", choices=("end", "start"),
                            doc="time the inputs of step(t, dt) refer to"),
+        "loading": Field(str, default="compact", choices=("compact", "chordwise"),
+                         doc="lifting line, or the load spread over n_chord chordwise points"),
+        "thickness": Field(str, default="compact", choices=("compact", "panels", "none"),
+                           doc="compact (Lopes), surface panels on NACA 4-digit sections, or off"),
+        "n_chord": Field(int, default=12, minimum=1, doc="chordwise points / panels per side"),
+        "thickness_ratio": Field(float, default=0.12, positive=True, maximum=0.5,
+                                 doc="t/c of the NACA 00xx sections (thickness = 'panels')"),
+        "rotation": Field(dict, default={}, doc="{rotor: +1 | -1}: turning sense about the thrust "
+                                                "side (non-compact sources only), default +1"),
     }
 
     def setup(self, params):
@@ -97,7 +107,9 @@ class Acoustics(Component):
         self.history = []           # last 3 input states (time, per-rotor G arrays, vehicle)
         self.count = 0
         no = len(self.obs.positions)
-        self.state = {r: None for r in self.rotor_shapes}
+        self.loading_mode = self.params.get("loading", "compact")
+        self.thickness_mode = self.params.get("thickness", "compact")
+        self.state = {}
         self.acc = {r: np.zeros((no, 2, 0)) for r in self.rotor_shapes}
         self.t_final_obs = np.full(no, -np.inf)
         self._notes = []
@@ -115,8 +127,48 @@ class Acoustics(Component):
                     raise ComponentError(f"{self.name}: input {name} has NaN/Inf at t = {t}")
             if np.any(dr <= 0) or np.any(area < 0):
                 raise ComponentError(f"{self.name}: {r}_dr_elem must be > 0 and {r}_area_elem >= 0")
-            rotors[r] = dict(y=xg + x @ R.T, v_rel=v, a_rel=a, x_b=x, f=f @ R.T, vol=area * dr, dr=dr)
+            vol = area * dr if self.thickness_mode == "compact" else 0 * dr
+            f_c = f if self.loading_mode == "compact" else 0 * f
+            rotors[r] = dict(y=xg + x @ R.T, v_rel=v, a_rel=a, x_b=x, f=f_c @ R.T, vol=vol, dr=dr)
+            if self.loading_mode != "compact" or self.thickness_mode == "panels":
+                rotors[r].update(self._noncompact_g(r, xg, R, f))
         return dict(t=t, x_g=xg, v_g=vg, R=R, w=w, rotors=rotors)
+
+    def _noncompact_g(self, r, xg, R, f_b):
+        """Chordwise loading points and thickness panels in G; the section frame comes from the
+        inputs: span direction along the blade's elements, chord from the direction of motion
+        relative to the body and the pitch theta_elem (noncompact module doc)."""
+        nb, ne = self.rotor_shapes[r]
+        if ne < 2:
+            raise ComponentError(f"{self.name}: non-compact sources need >= 2 elements per blade (rotor {r})")
+        x = np.array(self[f"{r}_x_elem_b"])
+        v = np.array(self[f"{r}_v_elem_b"])
+        theta, chord = np.array(self[f"{r}_theta_elem"]), np.array(self[f"{r}_chord_elem"])
+        dr = np.broadcast_to(self[f"{r}_dr_elem"], (nb, ne))
+        e_s = np.gradient(x, axis=1)
+        e_s /= np.linalg.norm(e_s, axis=-1, keepdims=True)
+        e_t = v - np.sum(v * e_s, -1, keepdims=True) * e_s
+        speed = np.linalg.norm(e_t, axis=-1, keepdims=True)
+        if np.any(speed <= 1e-9 * (1 + np.linalg.norm(v, axis=-1, keepdims=True))) or np.any(chord <= 0):
+            raise ComponentError(f"{self.name}: non-compact sources need turning blades (v_elem_b "
+                                 f"across the span) and positive chords (rotor {r})")
+        e_t = e_t / speed
+        sense = float(self.params.get("rotation", {}).get(r, 1))
+        n = sense * np.cross(e_s, e_t)
+        c_hat, s_hat = _section_axes(e_t, n, theta)
+        out = {}
+        if self.loading_mode == "chordwise":
+            off, frac = chordwise_points(np.broadcast_to(chord, (nb, ne)), c_hat, self.params.get("n_chord", 12))
+            pts = (x[:, :, None, :] + off).reshape(-1, 3)
+            fp = (f_b.reshape(nb, ne, 1, 3) * frac[:, None]).reshape(-1, 3)
+            out["chord"] = dict(y=xg + pts @ R.T, q=fp @ R.T, s1=np.zeros(len(pts)),
+                                s2=np.repeat(dr.reshape(-1), frac.size))
+        if self.thickness_mode == "panels":
+            pts, nrm, area = panel_points(x, e_s, c_hat, s_hat, np.broadcast_to(chord, (nb, ne)), dr,
+                                          self.params.get("thickness_ratio", 0.12), self.params.get("n_chord", 12))
+            out["panel"] = dict(y=xg + pts.reshape(-1, 3) @ R.T, q=nrm.reshape(-1, 3) @ R.T,
+                                s1=area.reshape(-1), s2=np.zeros(area.size))
+        return out
 
     def _observer_kinematics(self, st):
         """Observer positions [O, 3] in G at the sample's time and velocities [O, 3]."""
@@ -153,14 +205,32 @@ class Acoustics(Component):
                 ag.append(acc_veh + a_b @ R.T)
             jerk = (ag[2] - ag[0]) / span
             fdot = (s2["f"] - s0["f"]) / span
-            self._deposit(r, h1["t"], s1["y"], vg[1], ag[1], jerk, s1["f"], fdot, s1["vol"], s1["dr"], xo, uo)
+            tf = self._deposit((r, "compact"), KIND_COMPACT, h1["t"], s1["y"], vg[1], ag[1], jerk, s1["f"],
+                               fdot, s1["vol"], s1["dr"], xo, uo)
+            for key, kind in (("chord", KIND_COMPACT), ("panel", KIND_PANEL)):
+                if key not in s1:
+                    continue
+                # kinematics of the non-compact points by central differences of their positions
+                y0, y1, y2 = s0[key]["y"], s1[key]["y"], s2[key]["y"]
+                hA, hB = h1["t"] - h0["t"], h2["t"] - h1["t"]
+                vel = (y2 - y0) / span
+                acc = 2.0 * ((y2 - y1) / hB - (y1 - y0) / hA) / span
+                qdot = (s2[key]["q"] - s0[key]["q"]) / span
+                tf = np.minimum(tf, self._deposit((r, key), kind, h1["t"], y1, vel, acc, np.zeros_like(acc),
+                                                  s1[key]["q"], qdot, s1[key]["s1"], s1[key]["s2"], xo, uo))
+            t_fin = tf if r == next(iter(self.rotor_shapes)) else np.minimum(t_fin, tf)
+        if self.count >= 3:
+            self.t_final_obs = t_fin
         self.count += 1
 
-    def _deposit(self, r, tau, y, v, a, jerk, f, fdot, vol, dr, xo, uo):
+    def _deposit(self, key, kind, tau, y, v, a, jerk, q1, q2, s1, s2, xo, uo):
+        """Stream one sample of the source set ``key`` = (rotor, set) into the rotor's grids;
+        returns the observers' final times [observer] for this set."""
+        r = key[0]
         no, ns = xo.shape[0], y.shape[0]
-        if self.state[r] is None:
-            self.state[r] = (np.zeros((no, ns, 4)), np.zeros((no, ns, 4, 2)))
-        tw, pw = self.state[r]
+        if key not in self.state:
+            self.state[key] = (np.zeros((no, ns, 4)), np.zeros((no, ns, 4, 2)))
+        tw, pw = self.state[key]
         # grow the grid to hold the latest possible arrival (bounding sphere of the sources)
         centre = y.mean(axis=0)
         rad = np.sqrt(np.max(np.sum((y - centre) ** 2, axis=1)))
@@ -173,17 +243,15 @@ class Acoustics(Component):
             grown[:, :, :acc.shape[2]] = acc
             self.acc[r] = acc = grown
         status = np.zeros((no, 3), dtype=np.int64)
-        c3 = [np.ascontiguousarray(q, dtype=float)[None] for q in (v, a, jerk, f, fdot)]
-        stream_step(float(tau), np.ascontiguousarray(y, dtype=float), *c3, np.ascontiguousarray(vol, dtype=float),
-                    np.ascontiguousarray(dr, dtype=float), xo, uo, float(tau),
+        c3 = [np.ascontiguousarray(q, dtype=float)[None] for q in (v, a, jerk, q1, q2)]
+        stream_step(kind, float(tau), np.ascontiguousarray(y, dtype=float), *c3, np.ascontiguousarray(s1, dtype=float),
+                    np.ascontiguousarray(s2, dtype=float), xo, uo, float(tau),
                     self.rho0, self.c0, tw, pw, self.count, self.t0, self.gdt, acc.shape[2], acc, status)
         try:
             _raise_status(status, f"{self.name} rotor {r} at t = {tau:.6g} s", self.obs.names())
         except AcousticsError as exc:
             raise ComponentError(str(exc)) from None
-        if self.count >= 3:
-            tf = tw[:, :, 2].min(axis=1)
-            self.t_final_obs = tf if r == next(iter(self.rotor_shapes)) else np.minimum(self.t_final_obs, tf)
+        return tw[:, :, 2].min(axis=1) if self.count >= 3 else np.full(no, -np.inf)
 
     def delay_for(self, dt):
         if self.delay == 0.0 and self.history:

@@ -169,26 +169,27 @@ def advanced_time_pressure(kind, tau, y, v, a, jk, q1, q2, s1, s2, obs_x0, obs_u
 
 
 @njit(cache=True, parallel=True)
-def stream_step(tau, y, v3, a3, jk3, f3, fdot3, vol, dr, obs_x0, obs_u, t_ref, rho0, c,
+def stream_step(kind, tau, y, v3, a3, jk3, q13, q23, s1, s2, obs_x0, obs_u, t_ref, rho0, c,
                 tw, pw, count, g0, gdt, ng, acc_all, status):
-    """One source-time sample of compact sources for the streaming component.
+    """One source-time sample of sources of one kind for the streaming component.
 
-    y [source, 3] and v3, a3, jk3, f3, fdot3 [1, source, 3] (velocity, acceleration, jerk, force
-    per span on the fluid and its rate) at source time tau; vol, dr [source]; observers as in
+    y [source, 3] and v3, a3, jk3, q13, q23 [1, source, 3] (velocity, acceleration, jerk and the
+    kind's vectors, module doc) at source time tau; s1, s2 [source]; observers as in
     :func:`advanced_time_pressure`. State: tw[observer, source, 4] arrival times and
     pw[observer, source, 4, 2] pressures of the last four samples; ``count`` samples seen before
-    this one. Adds into acc_all[observer, term, j]. Returns nothing; after the call every grid time
-    below min over sources of tw[o, s, 2] is final for observer o (when count + 1 >= 4).
+    this one. Adds into acc_all[observer, term, j]. After the call every grid time below min over
+    sources of tw[o, s, 2] is final for observer o (when count + 1 >= 4).
     """
     ns = y.shape[0]
+    ic = 1.0 / c
     for o in prange(obs_x0.shape[0]):
         x0, x1, x2 = obs_x0[o, 0], obs_x0[o, 1], obs_x0[o, 2]
         u0, u1, u2 = obs_u[o, 0], obs_u[o, 1], obs_u[o, 2]
         two, pwo, acc = tw[o], pw[o], acc_all[o]
         for s in range(ns):
             ds, r0, r1, r2 = _arrival(x0, x1, x2, u0, u1, u2, tau - t_ref, y[s, 0], y[s, 1], y[s, 2], c)
-            pT, pL, code = _sample(KIND_COMPACT, r0, r1, r2, c * ds, v3, a3, jk3, f3, fdot3, 0, s,
-                                   vol[s], dr[s], rho0, c, 1.0 / c)
+            pT, pL, code = _sample(kind, r0, r1, r2, c * ds, v3, a3, jk3, q13, q23, 0, s,
+                                   s1[s], s2[s], rho0, c, ic)
             if code != 0 and status[o, 0] == 0:
                 status[o, 0], status[o, 1], status[o, 2] = code, count, s
             _push(two, pwo, s, tau + ds, pT, pL)

@@ -51,28 +51,65 @@ def centroid_offsets_b(chord, theta, x_centroid):
 
 
 def _section_axes(e_t, n, theta):
-    th = np.asarray(theta, float)[:, None]
+    """Chord (LE to TE) and thickness directions [..., 3] at pitch theta [...] (module doc)."""
+    th = np.asarray(theta, float)[..., None]
     c_hat = -np.cos(th) * e_t - np.sin(th) * n
     s_hat = -np.sin(th) * e_t + np.cos(th) * n
     return c_hat, s_hat
+
+
+def chordwise_points(chord, c_hat, n_chord):
+    """Offsets [..., nc, 3] from the quarter chord of the chordwise loading points and their
+    load fractions [nc] (flat-plate distribution, module doc); chord [...], c_hat [..., 3]."""
+    if n_chord < 1:
+        raise AcousticsError(f"n_chord must be >= 1, got {n_chord}")
+    phi = np.linspace(0, np.pi, n_chord + 1)
+    frac = np.diff((phi + np.sin(phi)) / np.pi)
+    x_mid = 0.5 * (1 - np.cos(0.5 * (phi[1:] + phi[:-1])))
+    # the points' centre of load must be the quarter chord: shift the small discretization error
+    x_mid = x_mid + (0.25 - np.sum(frac * x_mid))
+    off = ((x_mid - 0.25) * np.asarray(chord, float)[..., None])[..., None] * np.asarray(c_hat)[..., None, :]
+    return off, frac
+
+
+def panel_points(x_qc, e_s, c_hat, s_hat, chord, dr, thickness_ratio, n_chord):
+    """Closed NACA 00tt strip panels of elements at quarter-chord points x_qc [..., 3] with span
+    direction e_s, section axes c_hat, s_hat [..., 3], chord and width dr [...]: centres and
+    outward unit normals [..., P, 3] and areas [..., P], P = 4 n_chord (two sides, two ends)."""
+    x = 0.5 * (1 - np.cos(np.linspace(0, np.pi, n_chord + 1)))
+    yt = naca4_half_thickness(x, thickness_ratio)
+    xq, es, ch, sh = (np.asarray(q, float)[..., None, :] for q in (x_qc, e_s, c_hat, s_hat))
+    cc, ww = np.asarray(chord, float)[..., None], np.asarray(dr, float)[..., None]
+    xm = 0.5 * (x[1:] + x[:-1])
+    pts, nrm, area = [], [], []
+    for side in (1.0, -1.0):
+        z = side * yt
+        dx, dz, zm = np.diff(x), np.diff(z), 0.5 * (z[1:] + z[:-1])
+        ds = np.hypot(dx, dz)
+        # outward normal in the section: (s_hat dx - c_hat dz) on top, its opposite below
+        nrm.append(side * (dx[:, None] * sh - dz[:, None] * ch) / ds[:, None])
+        pts.append(xq + ((xm - 0.25)[:, None] * ch + zm[:, None] * sh) * cc[..., None])
+        area.append(ds * cc * ww)
+    # strip ends: each strip is a closed prism (the chordwise offsets of the pitch axis give the
+    # end faces a normal velocity -Omega (offset) that would otherwise be lost)
+    cap = np.diff(x) * (yt[1:] + yt[:-1]) * cc ** 2
+    for side in (1.0, -1.0):
+        p = xq + side * 0.5 * ww[..., None] * es + (xm - 0.25)[:, None] * ch * cc[..., None]
+        pts.append(p)
+        nrm.append(np.broadcast_to(side * es, p.shape))
+        area.append(cap)
+    return np.concatenate(pts, -2), np.concatenate(nrm, -2), np.concatenate(area, -1)
 
 
 def rotor_chordwise_loading_sources(tau, *, omega, axis, ref_dir, n_blades, radius, dr, chord,
                                     theta, loads_b, n_chord=16, hub0=(0, 0, 0), v_hub=(0, 0, 0)):
     """Non-compact loading: each element's load (loads_b[n_az, ne, 3], as in
     :func:`sources.rotor_compact_sources`) on ``n_chord`` chordwise points (no thickness)."""
-    if n_chord < 1:
-        raise AcousticsError(f"n_chord must be >= 1, got {n_chord}")
     e_r, e_t, n = blade_frame(axis, ref_dir)
     radius, chord = np.asarray(radius, float), np.asarray(chord, float)
     ne = radius.size
-    phi = np.linspace(0, np.pi, n_chord + 1)
-    frac = np.diff((phi + np.sin(phi)) / np.pi)                       # load fraction per point
-    x_mid = 0.5 * (1 - np.cos(0.5 * (phi[1:] + phi[:-1])))
-    # the points' centre of load must be the quarter chord: shift the small discretization error
-    x_mid = x_mid + (0.25 - np.sum(frac * x_mid))
     c_hat, _ = _section_axes(e_t, n, theta)                            # [ne, 3]
-    off_vec = ((x_mid[None, :] - 0.25) * chord[:, None])[..., None] * c_hat[:, None, :]   # [ne, nc, 3]
+    off_vec, frac = chordwise_points(chord, c_hat, n_chord)            # [ne, nc, 3]
     basis = np.stack([e_r, e_t, n])
     offsets_b = (off_vec @ basis.T).reshape(-1, 3)                     # (e_r, e_t, n) components
     loads = np.asarray(loads_b, float)
@@ -87,38 +124,13 @@ def rotor_chordwise_loading_sources(tau, *, omega, axis, ref_dir, n_blades, radi
 def rotor_panel_thickness_sources(tau, *, omega, axis, ref_dir, n_blades, radius, dr, chord,
                                   theta, thickness_ratio, n_chord=24, hub0=(0, 0, 0), v_hub=(0, 0, 0)):
     """Non-compact thickness: panels on the NACA 00tt surface of each element strip, extruded
-    along e_r over its width dr and closed at both ends (one end panel per chordwise panel)."""
+    along e_r over its width dr and closed at both ends (:func:`panel_points`)."""
     e_r, e_t, n = blade_frame(axis, ref_dir)
-    radius, chord, dr = (np.asarray(a, float) for a in (radius, chord, dr))
-    x = 0.5 * (1 - np.cos(np.linspace(0, np.pi, n_chord + 1)))
-    yt = naca4_half_thickness(x, thickness_ratio)
+    radius = np.asarray(radius, float)
     c_hat, s_hat = _section_axes(e_t, n, theta)
-    pts, nrm, area = [], [], []
-    for side in (1.0, -1.0):
-        z = side * yt
-        dx, dz = np.diff(x), np.diff(z)
-        xm, zm = 0.5 * (x[1:] + x[:-1]), 0.5 * (z[1:] + z[:-1])
-        ds = np.hypot(dx, dz)
-        # outward normal in the section: (s_hat dx - c_hat dz) on top, its opposite below
-        nv = side * (dx[None, :, None] * s_hat[:, None, :] - dz[None, :, None] * c_hat[:, None, :]) / ds[None, :, None]
-        p = (radius[:, None, None] * e_r + ((xm - 0.25)[None, :, None] * c_hat[:, None, :]
-             + zm[None, :, None] * s_hat[:, None, :]) * chord[:, None, None])
-        pts.append(p)
-        nrm.append(nv)
-        area.append(ds[None, :] * chord[:, None] * dr[:, None])
-    # strip ends: each strip is a closed prism (the chordwise offsets of the pitch axis give the
-    # end faces a normal velocity -Omega (offset) that would otherwise be lost)
-    xm = 0.5 * (x[1:] + x[:-1])
-    cap = (np.diff(x) * (yt[1:] + yt[:-1]))[None, :] * chord[:, None] ** 2      # [ne, nc]
-    for side in (1.0, -1.0):
-        p = ((radius + side * 0.5 * dr)[:, None, None] * e_r
-             + (xm - 0.25)[None, :, None] * c_hat[:, None, :] * chord[:, None, None])
-        pts.append(p)
-        nrm.append(np.broadcast_to(side * e_r, p.shape))
-        area.append(cap)
-    pts = np.concatenate(pts, axis=1).reshape(-1, 3)
-    nrm = np.concatenate(nrm, axis=1).reshape(-1, 3)
-    area = np.concatenate(area, axis=1).reshape(-1)
+    pts, nrm, area = panel_points(radius[:, None] * e_r, np.broadcast_to(e_r, c_hat.shape), c_hat,
+                                  s_hat, chord, dr, thickness_ratio, n_chord)
+    pts, nrm, area = pts.reshape(-1, 3), nrm.reshape(-1, 3), area.reshape(-1)
     phases = 2 * np.pi * np.arange(n_blades) / n_blades
     y, v, a, jk, R = rigid_motion(tau, omega, n, phases, pts, hub0, v_hub)
     nb_vec = np.broadcast_to(nrm, (tau.size, n_blades) + nrm.shape)

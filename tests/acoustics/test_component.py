@@ -6,7 +6,8 @@ from cosim.component import ComponentError
 from cosim.schema import ScenarioError, validate
 from components.acoustics.component import Acoustics
 from components.acoustics.f1a import advanced_pressure
-from components.acoustics.sources import blade_frame, rotor_compact_sources
+from components.acoustics.noncompact import rotor_chordwise_loading_sources, rotor_panel_thickness_sources
+from components.acoustics.sources import rotor_compact_sources
 
 OMEGA, NB = 200.0, 2
 RADIUS = np.linspace(0.4, 1.0, 4)
@@ -130,3 +131,33 @@ def _feed_rotor(comp, r, t, rotating):
     comp[f"{r}_a_elem_b"] = -w ** 2 * rr * er
     comp[f"{r}_f_fluid_b"] = LOADS[None, :, 0:1] * er + LOADS[None, :, 1:2] * et + LOADS[None, :, 2:3] * np.array([0, 0, 1.0])
     comp[f"{r}_area_elem"], comp[f"{r}_dr_elem"] = AREA, DR
+
+
+def test_streaming_noncompact_sources_match_batch_rigid_rotor():
+    """Chordwise loading and NACA panel thickness built from the element inputs (span from the
+    element line, chord from the motion and theta_elem, point kinematics by differences) agree
+    with the batch rigid-rotor sources built from the analytic rotation."""
+    chord, theta, n_chord = 0.12, np.radians([12.0, 10.0, 8.0, 6.0]), 6
+    comp = _make(loading="chordwise", thickness="panels", n_chord=n_chord, thickness_ratio=0.12,
+                 observers=OBS[:2])
+    dt = 2 * np.pi / OMEGA / 360
+    comp.initialize(0.0)
+    for k in range(1080):
+        _feed(comp, k * dt + dt)
+        comp["rot_chord_elem"], comp["rot_theta_elem"] = chord, theta
+        comp.step(k * dt, dt)
+    t = comp.times()
+    obs = comp.observers()
+    u = np.where(obs.moving[:, None], V_G, 0.0)
+    tau = np.arange(-0.01, 1080 * dt + 0.02, dt / 4)
+    kw = dict(omega=OMEGA, axis=[0, 0, 1], ref_dir=[1, 0, 0], n_blades=NB, radius=RADIUS, dr=DR,
+              chord=np.full(4, chord), theta=theta, n_chord=n_chord, hub0=HUB_B, v_hub=V_G)
+    pL = advanced_pressure(rotor_chordwise_loading_sources(tau, loads_b=LOADS[None], **kw),
+                           obs.positions, t, 1.225, 340.0, obs_u=u)[:, 1]
+    pT = advanced_pressure(rotor_panel_thickness_sources(tau, thickness_ratio=0.12, **kw),
+                           obs.positions, t, 1.225, 340.0, obs_u=u)[:, 0]
+    sel = t > t[-1] - 2 * np.pi / OMEGA
+    for name, ref in (("loading", pL), ("thickness", pT)):
+        p = comp.pressure(name)
+        err = np.max(np.abs(p[:, sel] - ref[:, sel]), axis=1) / np.ptp(ref[:, sel], axis=1)
+        assert np.max(err) < 5e-4, (name, err)   # central differences of the point positions
