@@ -6,7 +6,7 @@ from pathlib import Path
 
 import numpy as np
 
-from cosim import Component, Variable
+from cosim import Component, ComponentError, Variable
 from cosim.schema import Field, ScenarioError, validate
 
 from .airfoil import BUILTIN
@@ -245,9 +245,22 @@ class Rotor(Component):
                                 np.array(self["v_induced_b"]))
         self._publish(t0, dd)
 
+    def _checked_induced(self) -> np.ndarray:
+        v_ind = np.array(self["v_induced_b"])
+        speed = np.linalg.norm(v_ind, axis=-1)
+        limit = 5.0 * self.model.omega * self.model.R
+        if not np.all(np.isfinite(speed)) or speed.max() > limit:
+            q, j = np.unravel_index(np.argmax(np.where(np.isfinite(speed), speed, np.inf)),
+                                    speed.shape)
+            raise ComponentError(
+                f"{self.name}: input v_induced_b[{q},{j}] = {v_ind[q, j]} m/s is not a physical "
+                f"induced velocity (|v| must be finite and below 5 x tip speed = {limit:.4g} m/s);"
+                f" check the inflow components connected to it")
+        return v_ind
+
     def step(self, t, dt):
         v_air, om = self._air()
-        v_ind = np.array(self["v_induced_b"])
+        v_ind = self._checked_induced()
         ctrl = self._controls()
         self._beta, self._dbeta = self.model.advance(t, dt, self._beta, self._dbeta, ctrl,
                                                      v_air, om, v_ind)

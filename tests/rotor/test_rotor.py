@@ -7,6 +7,7 @@ import pytest
 from scipy.integrate import quad
 
 from components.rotor.component import Rotor
+from cosim import ComponentError
 from cosim.schema import ScenarioError
 
 RHO = 1.225
@@ -159,3 +160,26 @@ def test_element_velocity_and_acceleration_are_time_derivatives_of_position():
 def test_geometry_that_makes_no_sense_is_rejected_by_name(bad, match):
     with pytest.raises(ScenarioError, match=match):
         _rotor(**bad)
+
+
+def test_state_round_trip_reproduces_the_same_blade_motion():
+    r = _rotor(theta0_deg=8.0, flap="articulated", n_elements=8)
+    _fly(r, 1, 36, v_air=(-20.0, 0.0, 0.0), lam_i=0.04)
+    dt = 2 * math.pi / r.model.omega / 36
+    saved = r.get_state()
+    for k in range(5):
+        r.step((36 + k) * dt, dt)
+    first = np.array(r["beta"]), float(r["thrust"])
+    r.set_state(saved)
+    for k in range(5):
+        r.step((36 + k) * dt, dt)
+    np.testing.assert_array_equal(r["beta"], first[0])
+    assert float(r["thrust"]) == first[1]
+
+
+def test_unphysical_induced_velocity_input_is_named():
+    r = _rotor(theta0_deg=8.0, n_elements=8)
+    r.initialize(0.0)
+    r["v_induced_b"] = np.full((3, 8, 3), 4.0e7)
+    with pytest.raises(ComponentError, match="v_induced_b"):
+        r.step(0.0, 1e-3)
