@@ -1,0 +1,1 @@
+"""Vehicle trim controller (DESIGN.md §5.4): targets (targets.py) and the component."""
