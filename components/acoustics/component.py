@@ -24,9 +24,18 @@ import numpy as np
 from cosim.component import Component, ComponentError, Variable
 from cosim.schema import Field
 
-from .f1a import KIND_COMPACT, KIND_PANEL, AcousticsError, _raise_status, stream_step
+from .f1a import (KIND_COMPACT, KIND_PANEL, PARALLEL_MIN_WORK, AcousticsError, _raise_status,
+                  stream_step, stream_step_serial)
 from .noncompact import _section_axes, chordwise_points, panel_points
 from .observers import build_observers
+
+
+def _cross(a, b):
+    """a x b over the last axis (np.cross is slow on small arrays)."""
+    a, b = np.asarray(a, float), np.asarray(b, float)
+    return np.stack([a[..., 1] * b[..., 2] - a[..., 2] * b[..., 1],
+                     a[..., 2] * b[..., 0] - a[..., 0] * b[..., 2],
+                     a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]], axis=-1)
 
 
 def _check_rotors(value):
@@ -154,7 +163,7 @@ class Acoustics(Component):
                                  f"across the span) and positive chords (rotor {r})")
         e_t = e_t / speed
         sense = float(self.params.get("rotation", {}).get(r, 1))
-        n = sense * np.cross(e_s, e_t)
+        n = sense * _cross(e_s, e_t)
         c_hat, s_hat = _section_axes(e_t, n, theta)
         out = {}
         if self.loading_mode == "chordwise":
@@ -174,7 +183,7 @@ class Acoustics(Component):
         """Observer positions [O, 3] in G at the sample's time and velocities [O, 3]."""
         p, mov = self.obs.positions, self.obs.moving
         x = np.where(mov[:, None], st["x_g"] + p @ st["R"].T, p)
-        u = np.where(mov[:, None], st["v_g"] + np.cross(st["w"], p) @ st["R"].T, 0.0)
+        u = np.where(mov[:, None], st["v_g"] + _cross(st["w"], p) @ st["R"].T, 0.0)
         return x, u
 
     def step(self, t, dt):
@@ -199,8 +208,8 @@ class Acoustics(Component):
             vg, ag = [], []
             for h, s in ((h0, s0), (h1, s1), (h2, s2)):
                 w, x_b, R = h["w"], s["x_b"], h["R"]
-                v_g = h["v_g"] + (np.cross(w, x_b) + s["v_rel"]) @ R.T
-                a_b = s["a_rel"] + 2 * np.cross(w, s["v_rel"]) + np.cross(w, np.cross(w, x_b)) + np.cross(w_dot, x_b)
+                v_g = h["v_g"] + (_cross(w, x_b) + s["v_rel"]) @ R.T
+                a_b = s["a_rel"] + 2 * _cross(w, s["v_rel"]) + _cross(w, _cross(w, x_b)) + _cross(w_dot, x_b)
                 vg.append(v_g)
                 ag.append(acc_veh + a_b @ R.T)
             jerk = (ag[2] - ag[0]) / span
@@ -244,7 +253,8 @@ class Acoustics(Component):
             self.acc[r] = acc = grown
         status = np.zeros((no, 3), dtype=np.int64)
         c3 = [np.ascontiguousarray(q, dtype=float)[None] for q in (v, a, jerk, q1, q2)]
-        stream_step(kind, float(tau), np.ascontiguousarray(y, dtype=float), *c3, np.ascontiguousarray(s1, dtype=float),
+        kernel = stream_step if no * ns >= PARALLEL_MIN_WORK else stream_step_serial
+        kernel(kind, float(tau), np.ascontiguousarray(y, dtype=float), *c3, np.ascontiguousarray(s1, dtype=float),
                     np.ascontiguousarray(s2, dtype=float), xo, uo, float(tau),
                     self.rho0, self.c0, tw, pw, self.count, self.t0, self.gdt, acc.shape[2], acc, status)
         try:

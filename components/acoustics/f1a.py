@@ -197,6 +197,12 @@ def stream_step(kind, tau, y, v3, a3, jk3, q13, q23, s1, s2, obs_x0, obs_u, t_re
                 _deposit(two, pwo, s, g0, gdt, ng, acc, count == 3, False)
 
 
+# The same step without the thread pool: waking threads costs milliseconds on a busy machine,
+# far more than a step of a few hundred source-observer pairs.
+stream_step_serial = njit(cache=True)(stream_step.py_func)
+PARALLEL_MIN_WORK = 20000
+
+
 # ----- Python side: checks and the batch entry point ------------------------------------------
 class AcousticsError(ValueError):
     """Bad input to the acoustics: the message names the input and what would be valid."""
