@@ -99,19 +99,21 @@ def main(argv=None):
     n_ph = sum(g.size for g in m.ph)
     print(f"N = {args.n_order}: {m.n_states} Morillo states, {n_ph} Peters-He states")
 
-    tau = m.tau_hat
-    m.step(0.01745, tau)
-    reps = 2000
-    t = time.perf_counter()
-    for _ in range(reps):
-        m.step(0.01745, tau)
-    upd = (time.perf_counter() - t) / reps
-    t = time.perf_counter()
-    m._prop = None
-    m.step(0.01745, tau)
-    rebuild = time.perf_counter() - t
-    print(f"state update per step (both sets, steady V): {upd * 1e6:8.1f} us   "
-          f"(propagator rebuild {rebuild * 1e3:.1f} ms)")
+    for n_order in sorted({2, 4, 8, args.n_order}):
+        mm = _model(n_order)
+        tau = mm.tau_hat
+        mm.step(0.01745, tau)
+        reps = 2000
+        t = time.perf_counter()
+        for _ in range(reps):
+            mm.step(0.01745, tau)
+        upd = (time.perf_counter() - t) / reps
+        t = time.perf_counter()
+        mm._prop = None
+        mm.step(0.01745, tau)
+        rebuild = time.perf_counter() - t
+        print(f"N = {n_order:2d} ({mm.n_states:3d} + {sum(g.size for g in mm.ph):3d} states): state update "
+              f"per step {upd * 1e6:7.1f} us (steady V; propagator rebuild {rebuild * 1e3:6.1f} ms)")
 
     rng = np.random.default_rng(0)
     n = args.points

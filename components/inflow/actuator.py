@@ -84,7 +84,7 @@ class ActuatorDisk(InflowBase):
         self.model = self._model_from_params(params)
         self.probe_names = list(dict(params.get("probes", {})))
         self.x_hub_b, self.r_bh, self.beta, self.omega_r = np.zeros(3), np.eye(3), 0.0, self.omega * self.radius
-        self.shape_fn = self._loading_shape(params.get("loading", "uniform"), params.get("table"))
+        self._loading_shape(params.get("loading", "uniform"), params.get("table"))  # validates
         out = [*self._probe_variables(params), *self._state_variables(self.model)]
         if params.get("free_stream", "parameter") == "input":
             out.append(Variable("v_air_hub_b", "input", "m/s", (3,), "air velocity relative to the hub, in B"))
@@ -113,8 +113,9 @@ class ActuatorDisk(InflowBase):
 
     def _tau(self):
         """τ̂ for ΔP scaled to the thrust: ΔP̄ = ΔP/(ρΩ²R²)."""
-        shape = self.shape_fn
-        unit = self.model.tau_from_pressure(lambda r, p: shape(r, p))
+        # built on demand, not stored: the component state must stay picklable (get_state)
+        shape = self._loading_shape(self.params.get("loading", "uniform"), self.params.get("table"))
+        unit = self.model.tau_from_pressure(shape)
         ct_unit = 4 / math.sqrt(3) * unit[0][self.model.i01]   # C_T of the unscaled shape (ΔP̄ = shape)
         if self.thrust == 0.0:
             return tuple(0.0 * u for u in unit)

@@ -12,6 +12,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numba import njit
 from scipy.linalg import expm
 
 from . import matrices as mx
@@ -25,6 +26,32 @@ MASS_FLOWS = ("peters_he", "uniform")
 
 class InflowRangeError(ValueError):
     """A flow condition outside the model's validity (windmill / vortex-ring state)."""
+
+
+@njit(cache=True, fastmath=True)
+def advance_blocks(x, offs, odd_offs, phi, gain, y):
+    """x_b ← Φ_b x_b + G_b y_g for the four blocks b = (α cos, α sin, a cos, a sin), group
+    g = b mod 2. Layouts: x[state] with block b at offs[b]:offs[b+1]; phi = row-major Φ_b
+    concatenated; gain = row-major G_b [state, odd state] concatenated; y[odd state] (cos odd
+    states at odd_offs[0]:odd_offs[1], then sin). fastmath lets the dot products vectorise
+    (reassociation only; the order is fixed, so results are reproducible run to run)."""
+    tmp = np.empty(x.shape[0])
+    pp = 0
+    pg = 0
+    for b in range(4):
+        o0, n = offs[b], offs[b + 1] - offs[b]
+        g = b % 2
+        y0, ny = odd_offs[g], odd_offs[g + 1] - odd_offs[g]
+        for i in range(n):
+            acc = 0.0
+            for j in range(n):
+                acc += phi[pp + i * n + j] * x[o0 + j]
+            for j in range(ny):
+                acc += gain[pg + i * ny + j] * y[y0 + j]
+            tmp[o0 + i] = acc
+        pp += n * n
+        pg += n * ny
+    x[:] = tmp
 
 
 def shape_functions(g: mx.Group, rbar: np.ndarray) -> np.ndarray:
@@ -73,8 +100,12 @@ class FiniteStateInflow:
         self.filter = self._filter_weights(loading_filter)
         self.i01 = self.groups[0].index(0, 1)
         # states
-        self.alpha = tuple(np.zeros(g.size) for g in self.ph)
-        self.a = tuple(np.zeros(g.size) for g in self.groups)
+        # all states in one vector (blocks: α cos, α sin, a cos, a sin); the tuples are views
+        sizes = [g.size for g in self.ph] + [g.size for g in self.groups]
+        self.x_all = np.zeros(sum(sizes))
+        self.offsets = np.concatenate([[0], np.cumsum(sizes)]).astype(np.int64)
+        n_odd = [int(i.size) for i in self.odd_idx]
+        self.odd_offsets = np.array([0, n_odd[0], n_odd[0] + n_odd[1]], dtype=np.int64)
         self.tau_hat = tuple(np.zeros(g.size) for g in self.groups)
         # flow
         self.mu, self.lambda_f, self.chi_override = 0.0, 0.0, None
@@ -104,6 +135,18 @@ class FiniteStateInflow:
                         w[odd[np.argmax(g.n[odd])]] = 0.5
             out.append(w)
         return tuple(out)
+
+    @property
+    def alpha(self) -> tuple:
+        """Peters-He states (cos, sin): views into x_all (so pickling keeps one copy)."""
+        o = self.offsets
+        return self.x_all[o[0]:o[1]], self.x_all[o[1]:o[2]]
+
+    @property
+    def a(self) -> tuple:
+        """Morillo states (cos, sin): views into x_all."""
+        o = self.offsets
+        return self.x_all[o[2]:o[3]], self.x_all[o[3]:o[4]]
 
     @property
     def n_states(self) -> int:
@@ -195,7 +238,8 @@ class FiniteStateInflow:
             self._rebuild(x)
 
     def _vvec(self, g, i01=None):
-        v = np.full(g.size, self.v_m if self.mass_flow == "peters_he" else self.v_t)
+        v = np.empty(g.size)
+        v.fill(self.v_m if self.mass_flow == "peters_he" else self.v_t)
         if i01 is not None:
             v[i01] = self.v_t
         return v
@@ -214,24 +258,28 @@ class FiniteStateInflow:
         x_ss uses the current V, so steady states are exact; Φ is rebuilt when V moves by more
         than V_REBUILD (2 %) or dt̄ or χ changes, so transient rates are within 2 %."""
         self.tau_hat = tuple(np.asarray(t, float) for t in tau_hat)
-        if self.t + dt_bar - self._last_push >= self.history_revs * 2 * math.pi / self.history_size:
-            self.sync_history()     # the newest snapshot is about to become history
         self._update_mass_flow(self.lambda_m_from_states())
-        vv = (self._vvec(self.ph[0], 0), self._vvec(self.ph[1]),
-              self._vvec(self.groups[0], self.i01), self._vvec(self.groups[1]))
         pr = self._prop
         if (pr is None or pr[0] != dt_bar or pr[1] != self._x_built or
                 abs(pr[2] - self.v_t) > self.V_REBUILD * pr[2] or
                 abs(pr[3] - self.v_m) > self.V_REBUILD * pr[3]):
-            phis = tuple(expm(-dt_bar * (b @ (v[:, None] * c))) if v.size else np.zeros((0, 0))
-                         for b, c, v in zip(self.b_ph + self.b_morillo, self.c_ph + self.c_morillo, vv))
-            self._prop = pr = (dt_bar, self._x_built, self.v_t, self.v_m, phis)
-        rhs = (self.tau_hat[0][self.odd_idx[0]], self.tau_hat[1][self.odd_idx[1]],
-               self.tau_hat[0], self.tau_hat[1])
-        for x, ci, phi, r, v in zip(self.alpha + self.a, self.cinv, pr[4], rhs, vv):
-            if x.size:
-                xss = ci @ (r / v)
-                x[:] = xss + phi @ (x - xss)
+            vv = (self._vvec(self.ph[0], 0), self._vvec(self.ph[1]),
+                  self._vvec(self.groups[0], self.i01), self._vvec(self.groups[1]))
+            phis, gains = [], []
+            # x ← Φ x + G (τ̂/V)_odd with G = (I − Φ) C⁻¹ restricted to the loaded (odd) columns
+            for k, (b, c, v, ci) in enumerate(zip(self.b_ph + self.b_morillo,
+                                                 self.c_ph + self.c_morillo, vv, self.cinv)):
+                phi = expm(-dt_bar * (b @ (v[:, None] * c))) if v.size else np.zeros((0, 0))
+                gain = (np.eye(v.size) - phi) @ ci
+                phis.append(phi)
+                gains.append(np.ascontiguousarray(gain if k < 2 else gain[:, self.odd_idx[k - 2]]))
+            self._prop = pr = (dt_bar, self._x_built, self.v_t, self.v_m,
+                               np.concatenate([f.ravel() for f in phis]),
+                               np.concatenate([g.ravel() for g in gains]))
+        tau_odd = np.concatenate([self.tau_hat[0][self.odd_idx[0]], self.tau_hat[1][self.odd_idx[1]]])
+        v_odd = np.full(tau_odd.size, self.v_m if self.mass_flow == "peters_he" else self.v_t)
+        v_odd[0] = self.v_t       # the (0,1) state is the first odd cosine state
+        advance_blocks(self.x_all, self.offsets, self.odd_offsets, pr[4], pr[5], tau_odd / v_odd)
         self.t += dt_bar
         self.push_history()
 
@@ -264,26 +312,49 @@ class FiniteStateInflow:
             out += np.sum(al[:, None] * phi * trig, axis=0)
         return out.reshape(rbar.shape)
 
-    def coefficients(self) -> np.ndarray:
+    def coefficients(self, x_all=None, tau_hat=None, v_t=None, v_m=None) -> np.ndarray:
         """Field coefficients now, layout [set, group, m, k] (group 0 cos, 1 sin); sets:
         0 a (value, v_z), 1 Ψ-combined a (gradient), 2 Δ, 3 Ψ-combined Δ, 4 p = τ̂/V (pressure
         potential of the linearised momentum equation), 5 K p (adjoint pressure)."""
-        out = np.zeros((6, 2, self.mmax + 1, self.kb))
+        out = np.zeros((6, 2, (self.mmax + 1) * self.kb))
+        if not hasattr(self, "_place"):
+            self._place = []
+            for gi, g in enumerate(self.groups):
+                sig, zet = self.sigma_zeta[gi]
+                val = np.zeros((out.shape[2], g.size))
+                grad = np.zeros_like(val)
+                for i, (m, n) in enumerate(zip(g.m, g.n)):
+                    val[m * self.kb + n, i] = 1.0
+                    grad[m * self.kb + n + 1, i] += sig[i]
+                    if n - 1 >= m:
+                        grad[m * self.kb + n - 1, i] += zet[i]
+                self._place.append((val, grad))
+        x_all = self.x_all if x_all is None else x_all
+        tau_hat = self.tau_hat if tau_hat is None else tau_hat
+        v_t = self.v_t if v_t is None else v_t
+        v_m = (self.v_m if self.mass_flow == "peters_he" else self.v_t) if v_m is None else v_m
+        o = self.offsets
         for gi, g in enumerate(self.groups):
             if g.size == 0:
                 continue
-            sig, zet = self.sigma_zeta[gi]
-            delta = self.e_adj[gi] @ self.a[gi]
-            p = self.tau_hat[gi] / self._vvec(g, self.i01 if gi == 0 else None)
-            for si, vec in ((0, self.a[gi]), (2, delta), (4, p), (5, self.k_adj[gi] * p)):
-                np.add.at(out[si, gi], (g.m, g.n), vec)
-            for si, vec in ((1, self.a[gi]), (3, delta)):
-                np.add.at(out[si, gi], (g.m, g.n + 1), sig * vec)
-                np.add.at(out[si, gi], (g.m, g.n - 1), zet * vec)
-        return out
+            val, grad = self._place[gi]
+            a = x_all[o[2 + gi]:o[3 + gi]]
+            delta = self.e_adj[gi] @ a
+            v = np.full(g.size, v_m)
+            if gi == 0:
+                v[self.i01] = v_t
+            p = tau_hat[gi] / v
+            out[0, gi] = val @ a
+            out[1, gi] = grad @ a
+            out[2, gi] = val @ delta
+            out[3, gi] = grad @ delta
+            out[4, gi] = val @ p
+            out[5, gi] = val @ (self.k_adj[gi] * p)
+        return out.reshape(6, 2, self.mmax + 1, self.kb)
 
     def reset_history(self):
         self.hist_count, self.hist_head, self._last_push = 0, 0, -np.inf
+        self.__dict__.get("_raw", {}).clear()
         self.push_history()
 
     def push_history(self):
@@ -302,14 +373,18 @@ class FiniteStateInflow:
                 self.hist_head = (self.hist_head + 1) % self.history_size
             self._last_push = self.t
         self.hist_t[slot] = self.t
-        self._dirty_slot = slot     # coefficients filled in lazily (sync_history) when the field is read
+        # the raw state is kept; coefficients are formed lazily (sync_history) when a field is read
+        raw = self.__dict__.setdefault("_raw", {})
+        raw[slot] = (self.x_all.copy(), tuple(t.copy() for t in self.tau_hat), self.v_t,
+                     self.v_m if self.mass_flow == "peters_he" else self.v_t)
 
     def sync_history(self):
-        """Fill the newest snapshot with the current coefficients (before a field evaluation)."""
-        slot = getattr(self, "_dirty_slot", None)
-        if slot is not None:
-            self.hist[slot] = self.coefficients()
-            self._dirty_slot = None
+        """Form the coefficient snapshots of every slot written since the last field evaluation."""
+        raw = self.__dict__.get("_raw")
+        if raw:
+            for slot, (x, tau, vt, vm) in raw.items():
+                self.hist[slot] = self.coefficients(x, tau, vt, vm)
+            raw.clear()
 
 
 def glauert_lambda_m(ct: float, mu: float, lambda_f: float) -> float:

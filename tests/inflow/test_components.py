@@ -154,3 +154,23 @@ def test_bad_parameters_are_rejected_with_the_key_and_the_valid_range():
     inf["omega"] = 0.0
     with pytest.raises(ComponentError, match="omega"):
         inf.step(0.0, 0.01)
+
+
+def test_state_round_trip_restores_the_same_future():
+    """get_state/set_state (rollback, FMU twins): after restoring, the same steps give the same
+    states and probe velocities to the last bit."""
+    inf = _inflow(1, [-15.0, 0.0, -1.0])
+    lift = np.full((3, 12), 30.0)
+    _run(inf, lift, np.array([[[0.3, 0.2, -0.4], [0.1, 0.0, 0.3], [1.2, 0.0, -0.2], [0, 0, 0], [0.5, 0.5, 0.5]]]), steps=20)
+    blob = inf.get_state()
+    for k in range(5):
+        inf.step(0.1 + k * 2e-3, 2e-3)
+    first = inf["states"].copy(), inf["v_probe_p_b"].copy()
+    inf.set_state(blob)
+    for k in range(5):
+        inf.step(0.1 + k * 2e-3, 2e-3)
+    np.testing.assert_array_equal(inf["states"], first[0])
+    np.testing.assert_array_equal(inf["v_probe_p_b"], first[1])
+    d = _disk(loading="elliptic")
+    d.initialize(0.0)
+    d.set_state(d.get_state())
