@@ -58,6 +58,27 @@ def test_noninteracting_coaxial_rotors_are_mirror_images_and_meet_the_trim():
                                last[("lower", "v_induced_b")][..., 2], rtol=1e-9, atol=1e-9)
 
 
+FORWARD = {"rotors.0.inflow": {"n_order": 2}, "rotors.1.inflow": {"n_order": 2}}
+
+
+def test_forward_flight_trim_with_cyclic_meets_all_six_targets_mirrored():
+    sc, rec, last, _ = _coax("coaxial_forward_noninteracting", revs=13, extra=FORWARD)
+    assert sc.system.components["trim"]["converged"] == 1.0
+    ev = [e for e in rec["events"] if e["kind"] == "trim_iteration"][-1]
+    assert max(abs(v) for v in ev["normalized"].values()) <= 0.005
+    ctrl = ev["controls_deg"]
+    for c in ("theta0", "theta1c", "theta1s"):        # mirror images need mirrored controls
+        assert ctrl[f"upper.{c}"] == pytest.approx(ctrl[f"lower.{c}"], abs=1e-9)
+    assert last[("upper", "thrust")] == pytest.approx(last[("lower", "thrust")], rel=1e-9)
+
+
+@inflow_start
+def test_upper_rotor_induces_more_on_the_lower_than_the_reverse_in_forward_flight():
+    sc, rec, last, per_rev = _coax("coaxial_forward", revs=13, extra=FORWARD)
+    assert sc.system.components["trim"]["converged"] == 1.0
+    assert -last["on_lower_by_upper"][..., 2].mean() > -last["on_upper_by_lower"][..., 2].mean()
+
+
 @inflow_start
 def test_upper_rotor_induces_more_on_the_lower_than_the_reverse_in_hover():
     sc, rec, last, per_rev = _coax("coaxial_hover", revs=14)
