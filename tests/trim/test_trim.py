@@ -1,19 +1,26 @@
 """Trim controller with blade-element rotors and a momentum (Glauert) inflow stand-in:
 targets are met within tolerance, torque balance of a coaxial pair, failure names the target."""
 import math
+import tomllib
+from pathlib import Path
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
 
+from components.flight.component import Flight
 from components.rotor.component import Rotor
+from components.rotor.scenario import expand_rotors
 from components.rotor.sensitivity import glauert_inflow
 from components.trim.component import Trim
 from cosim import ComponentError
 from cosim.schema import ScenarioError
 
 
-def _run(rotors, trim, revs, steps_per_rev=36, v_air=(0.0, 0.0, 0.0)):
+def _run(rotors, trim, revs, steps_per_rev=36, v_air=(0.0, 0.0, 0.0), substeps=None):
     """Gauss-Seidel by hand: trim -> rotors -> uniform inflow (lagged Glauert) -> trim."""
+    substeps = substeps or {}
+    v_air = np.asarray(v_air, dtype=float)
     for r in rotors.values():
         r["v_air_b"] = v_air
         r.initialize(0.0)
@@ -32,11 +39,14 @@ def _run(rotors, trim, revs, steps_per_rev=36, v_air=(0.0, 0.0, 0.0)):
                 rotors[rname][ctl] = trim[v.name]
         for name, r in rotors.items():
             m = r.model
-            target = glauert_inflow(float(r["thrust"]), m.rho, math.pi * m.R ** 2,
-                                    float(np.hypot(*np.asarray(v_air)[:2])), -float(v_air[2]))
-            vi[name] += (target - vi[name]) * min(1.0, dt * m.omega / 1.0)
+            v_down = -float(v_air @ m.z_h)
+            v_ip = float(np.linalg.norm(v_air + v_down * m.z_h))
+            target = glauert_inflow(float(r["thrust"]), m.rho, math.pi * m.R ** 2, v_ip, v_down)
+            vi[name] += (target - vi[name]) * min(1.0, dt * trim["omega"])
             r["v_induced_b"] = np.broadcast_to(-vi[name] * m.z_h, (m.nb, m.ne, 3))
-            r.step(t, dt)
+            n_sub = substeps.get(name, 1)
+            for j in range(n_sub):
+                r.step(t + j * dt / n_sub, dt / n_sub)
             _feed(trim, name, r)
         trim.step(t, dt)
         events += trim.events()
@@ -94,6 +104,34 @@ def test_rigid_rotor_cyclic_trims_hub_moments_to_zero_in_edgewise_flow():
     assert trim["converged"] == 1.0
     # advancing side on the right for a counter-clockwise rotor: cyclic unloads it
     assert events[-1]["controls_deg"]["main.theta1s"] < 0.0
+
+
+def test_compound_x2_trim_meets_thrust_lift_offset_and_propeller_targets():
+    """The 7-control trim of scenarios/compound_x2.toml (seed 001: 150 kt, lift offset 11.3 %)
+    with a Glauert momentum inflow in place of the finite-state one."""
+    path = Path(__file__).resolve().parents[2] / "scenarios" / "compound_x2.toml"
+    raw = tomllib.loads(path.read_text())
+    for r in raw["rotors"]:
+        r["n_elements"] = 8
+    ctx = SimpleNamespace(air={"density_kg_m3": 1.225, "speed_of_sound_m_s": 340.3}, raw=raw,
+                          path=str(path))
+    exp = expand_rotors(raw["rotors"], ctx)
+    rotors, subs = {}, {}
+    for n in ("upper", "lower", "prop"):
+        p = dict(exp.components[n][1])
+        subs[n] = p.pop("substeps", 1)
+        rotors[n] = Rotor(n, **p)
+    flight = Flight("flight", **{k: v for k, v in raw["components"]["flight"].items()
+                                 if k != "type"})
+    flight.initialize(0.0)
+    trim = Trim("trim", **{k: v for k, v in raw["components"]["trim"].items() if k != "type"})
+    events = _run(rotors, trim, revs=20, steps_per_rev=48, v_air=flight["v_air_b"],
+                  substeps=subs)
+    assert trim["converged"] == 1.0
+    last = [e for e in events if e["kind"] == "trim_iteration"][-1]
+    assert max(abs(v) for v in last["normalized"].values()) <= raw["components"]["trim"]["tolerance"]
+    assert set(last["normalized"]) == {"total_thrust", "thrust_prop", "yaw_balance", "pitch_upper",
+                                       "pitch_lower", "lift_offset_upper", "lift_offset_lower"}
 
 
 def test_failed_trim_names_the_missed_target():
