@@ -116,7 +116,7 @@ class FiniteStateInflow:
         self.history_revs, self.history_size = float(history_revs), int(history_size)
         self.hist_t = np.zeros(self.history_size)
         self.hist = np.zeros((self.history_size, 6, 2, self.mmax + 1, self.kb))
-        self.hist_head, self.hist_count, self._last_push = 0, 0, -np.inf
+        self.hist_head, self.hist_count = 0, 0
 
     # ---------------------------------------------------------------- set-up
     def _filter_weights(self, kind):
@@ -353,25 +353,25 @@ class FiniteStateInflow:
         return out.reshape(6, 2, self.mmax + 1, self.kb)
 
     def reset_history(self):
-        self.hist_count, self.hist_head, self._last_push = 0, 0, -np.inf
+        self.hist_count, self.hist_head = 0, 0
         self.__dict__.get("_raw", {}).clear()
         self.push_history()
 
     def push_history(self):
-        """Ring buffer of coefficient snapshots for the delayed terms of Fei's formula: one
-        snapshot per history_revs·2π/history_size of t̄ (older delays clamp to the oldest)."""
+        """Ring buffer of snapshots for the delayed terms of Fei's formula, spaced by at least
+        history_revs·2π/history_size of t̄ (older delays clamp to the oldest). The newest entry
+        is always "now": it is overwritten until the interval since the one before it has
+        passed, then kept."""
         interval = self.history_revs * 2 * math.pi / self.history_size
-        if self.hist_count and self.t - self._last_push < interval:
-            # overwrite the newest snapshot so the buffer always ends at "now"
-            slot = (self.hist_head + self.hist_count - 1) % self.history_size
+        size, head, c = self.history_size, self.hist_head, self.hist_count
+        if c >= 2 and self.t - self.hist_t[(head + c - 2) % size] < interval:
+            slot = (head + c - 1) % size
+        elif c < size:
+            slot = (head + c) % size
+            self.hist_count = c + 1
         else:
-            if self.hist_count < self.history_size:
-                slot = (self.hist_head + self.hist_count) % self.history_size
-                self.hist_count += 1
-            else:
-                slot = self.hist_head
-                self.hist_head = (self.hist_head + 1) % self.history_size
-            self._last_push = self.t
+            slot = head
+            self.hist_head = (head + 1) % size
         self.hist_t[slot] = self.t
         # the raw state is kept; coefficients are formed lazily (sync_history) when a field is read
         raw = self.__dict__.setdefault("_raw", {})

@@ -87,3 +87,43 @@ def test_field_is_divergence_free_off_the_disk():
     below = np.array([[0.1, 0.2, -0.6], [0.8, -0.5, -1.2], [-1.6, 0.3, -0.4], [2.2, 0.0, -1.0]])
     assert np.max(np.abs(_divergence(m, above, 0.0))) < 1e-6 * W0
     assert np.max(np.abs(_divergence(m, np.vstack([above, below]), 1.0))) < 5e-3 * W0
+
+
+def test_pressure_jump_across_the_disk_equals_the_loading():
+    """Φ_p is odd in z, so the jump is 2 Σ τ̂ P̄_n^m(ν) cos mψ; for ΔP̄ = c ν (1 + 0.4 r cos ψ)
+    (in the span of P̄_1^0 and P̄_2^1) it must reproduce the loading exactly."""
+    from components.inflow.special import pbar
+    m = FiniteStateInflow(4)
+    c = 0.01
+    tau = m.tau_from_pressure(lambda r, p: c * np.sqrt(1 - r ** 2) * (1 + 0.4 * r * np.cos(p)))
+    g = m.groups[0]
+    r = np.array([0.0, 0.3, 0.6, 0.9])
+    nu = np.sqrt(1 - r ** 2)
+    for psi in (0.0, 1.0, 2.5):
+        jump = sum(2 * tau[0][i] * pbar(int(g.n[i]), int(g.m[i]), nu) * np.cos(g.m[i] * psi)
+                   for i in range(g.size))
+        np.testing.assert_allclose(jump, c * nu * (1 + 0.4 * r * np.cos(psi)), atol=1e-12 * c)
+    assert np.max(np.abs(tau[1])) < 1e-15 * c     # no sine loading, no sine τ
+
+
+def test_below_disk_field_is_delayed_by_the_convection_time():
+    """After a thrust step the disk term of Fei's formula at depth h is read from the ring buffer
+    at t − h/V: just after the step the wake far below still carries the old loading, and long
+    after it the field is the new steady one."""
+    m = _disk(5, "elliptic")
+    tau1 = m.tau_hat
+    tau2 = tuple(2 * t for t in tau1)
+    pts = _axis([-3.0, 0.0])
+    old = field_lambda(m, pts)[:, 2]
+    for _ in range(5):
+        m.step(0.05, tau2)            # t̄ = 0.25 ≪ h/V = 3/0.063 ≈ 47
+    early = field_lambda(m, pts)[:, 2]
+    # the centre responds, the far wake not yet (its disk term is delayed)
+    assert abs(early[1] - old[1]) > 1e-3 * old[1]
+    assert abs(early[0] - old[0]) < 0.1 * abs(early[1] - old[1])   # no delay: 2x the centre change
+    for _ in range(400):
+        m.step(0.5, tau2)
+    late = field_lambda(m, pts)[:, 2]
+    steady = _disk(5, "elliptic")
+    steady.set_steady(tau2)
+    np.testing.assert_allclose(late, field_lambda(steady, pts)[:, 2], rtol=1e-6)
