@@ -79,11 +79,11 @@ class Flight(Component):
     }
 
     def setup(self, params):
-        p = self.p = validate(params, self.params_schema, key=self.name)
+        p = self.p = validate(params, self.params_schema)
         if p["mode"] == "wind_tunnel" and any(p["wind_g"]):
             from cosim.schema import ScenarioError
             raise ScenarioError("wind_g is only used in mode 'straight'; in a wind tunnel the "
-                                "free stream is speed/alpha/sideslip", key=f"{self.name}.wind_g")
+                                "free stream is speed/alpha/sideslip", key="wind_g")
         return [
             Variable("x_g", "output", "m", (3,), "vehicle (body origin) position in G",
                      group="state", summary=True),
@@ -105,7 +105,7 @@ class Flight(Component):
             pitch = pitch_for_path(alpha, beta, gamma)
         except ValueError as exc:
             from cosim.schema import ScenarioError
-            raise ScenarioError(str(exc), key=f"{self.name}.flight_path_deg") from None
+            raise ScenarioError(str(exc), key="flight_path_deg") from None
         self._R = rotation_gb(math.radians(p["heading_deg"]), pitch)
         v_b = body_velocity(p["speed"], alpha, beta)
         self._x0 = np.asarray(p["x0_g"], dtype=float)

@@ -91,30 +91,34 @@ ROTOR_SCHEMA = {
 }
 
 
+def _key(prefix: str, name: str) -> str:
+    return f"{prefix}.{name}" if prefix else name
+
+
 def check_geometry(p: dict, key: str) -> None:
     """Geometry that makes no sense, as a ScenarioError naming the key (before any step)."""
     if p["root_cutout"] >= p["radius"]:
         raise ScenarioError(f"root_cutout {p['root_cutout']} m is not inside the tip radius "
-                            f"{p['radius']} m", key=f"{key}.root_cutout")
+                            f"{p['radius']} m", key=_key(key, "root_cutout"))
     if p["hinge_offset"] >= p["radius"]:
-        raise ScenarioError("hinge_offset must be less than the radius", key=f"{key}.hinge_offset")
+        raise ScenarioError("hinge_offset must be less than the radius", key=_key(key, "hinge_offset"))
     if not p["chord_table"] and p["chord"] <= 0:
-        raise ScenarioError("chord must be positive (or give chord_table)", key=f"{key}.chord")
+        raise ScenarioError("chord must be positive (or give chord_table)", key=_key(key, "chord"))
     if p["chord_table"] and any(c <= 0 for _, c in p["chord_table"]):
-        raise ScenarioError("every chord in chord_table must be positive", key=f"{key}.chord_table")
+        raise ScenarioError("every chord in chord_table must be positive", key=_key(key, "chord_table"))
     if p["airfoil_r"] and (p["airfoil_r"][0] != 0.0 or
                            any(b <= a for a, b in zip(p["airfoil_r"], p["airfoil_r"][1:]))):
-        raise ScenarioError("airfoil_r must start at 0 and increase", key=f"{key}.airfoil_r")
+        raise ScenarioError("airfoil_r must start at 0 and increase", key=_key(key, "airfoil_r"))
     base = Path(p["base_dir"]) if p["base_dir"] else None
     for k, name in enumerate(p["airfoils"] or [p["airfoil"]]):
         path = Path(name) if (base is None or Path(name).is_absolute()) else base / name
         if name.lower() not in BUILTIN and not path.is_file():
-            where = f"{key}.airfoils[{k}]" if p["airfoils"] else f"{key}.airfoil"
+            where = _key(key, f"airfoils[{k}]" if p["airfoils"] else "airfoil")
             raise ScenarioError(f"unknown airfoil {name!r}: not one of {', '.join(BUILTIN)} "
                                 f"and no such .c81 file", key=where)
     if len([k for k in ("rpm", "tip_speed", "tip_mach") if p[k]]) != 1:
         raise ScenarioError("give exactly one positive rotor speed: rpm, tip_speed or tip_mach",
-                            key=f"{key}.rpm")
+                            key=_key(key, "rpm"))
 
 
 class Rotor(Component):
@@ -125,12 +129,12 @@ class Rotor(Component):
     _not_state = Component._not_state + ("model", "p")
 
     def setup(self, params):
-        p = self.p = validate(params, self.params_schema, key=self.name)
-        check_geometry(p, self.name)
+        p = self.p = validate(params, self.params_schema)
+        check_geometry(p, "")
         try:
             self.model = RotorModel(p, p["base_dir"] or None)
         except ValueError as exc:
-            raise ScenarioError(str(exc), key=self.name) from None
+            raise ScenarioError(str(exc)) from None
         nb, ne = p["n_blades"], p["n_elements"]
         E, E3 = (nb, ne), (nb, ne, 3)
         out = "output"

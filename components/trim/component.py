@@ -64,32 +64,32 @@ class Trim(Component):
 
     def setup(self, params):
         given = {k: v for k, v in params.items() if v is not None}   # None: the default (off)
-        p = self.p = validate(given, self.params_schema, key=self.name)
+        p = self.p = validate(given, self.params_schema)
         rotors = p["rotors"]
         if not rotors:
-            raise ScenarioError("list at least one rotor", key=f"{self.name}.rotors")
+            raise ScenarioError("list at least one rotor", key="rotors")
         self._controls = []
         for c in p["controls"]:
             r, _, ctl = c.partition(".")
             if r not in rotors or ctl not in CONTROLS:
                 raise ScenarioError(f"control {c!r} must be 'ROTOR.CONTROL' with ROTOR one of "
                                     f"{rotors} and CONTROL one of {list(CONTROLS)}",
-                                    key=f"{self.name}.controls")
+                                    key="controls")
             self._controls.append((r, ctl))
         for key in ("thrust", "thrust_split", "roll_moment", "pitch_moment", "lift_offset"):
             for r in p[key]:
                 if r not in rotors:
                     raise ScenarioError(f"rotor {r!r} is not in rotors {rotors}",
-                                        key=f"{self.name}.{key}")
+                                        key=key)
         for c in p["initial_deg"]:
             if c not in p["controls"]:
                 raise ScenarioError(f"{c!r} is not one of the controls {p['controls']}",
-                                    key=f"{self.name}.initial_deg")
+                                    key="initial_deg")
         self._names = target_names(p, rotors)
         if len(self._names) != len(self._controls):
             raise ScenarioError(f"{len(self._names)} targets ({', '.join(self._names) or 'none'})"
                                 f" but {len(self._controls)} free controls; trim needs as many "
-                                f"controls as targets", key=f"{self.name}.controls")
+                                f"controls as targets", key="controls")
         vs = [Variable("omega", "input", "rad/s", (), "speed of the reference rotor (sets the "
                        "revolution)", start=1.0)]
         for r in rotors:
