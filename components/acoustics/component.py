@@ -25,7 +25,7 @@ from cosim.component import Component, ComponentError, Variable
 from cosim.schema import Field
 
 from .f1a import (KIND_COMPACT, KIND_PANEL, PARALLEL_MIN_WORK, AcousticsError, _raise_status,
-                  stream_step, stream_step_serial)
+                  stream_step, stream_step_serial, to_soa)
 from .noncompact import _section_axes, chordwise_points, panel_points
 from .observers import build_observers
 
@@ -252,9 +252,9 @@ class Acoustics(Component):
             grown[:, :, :acc.shape[2]] = acc
             self.acc[r] = acc = grown
         status = np.zeros((no, 3), dtype=np.int64)
-        c3 = [np.ascontiguousarray(q, dtype=float)[None] for q in (v, a, jerk, q1, q2)]
+        soa = [to_soa(np.asarray(q, dtype=float)[None]) for q in (y, v, a, jerk, q1, q2)]
         kernel = stream_step if no * ns >= PARALLEL_MIN_WORK else stream_step_serial
-        kernel(kind, float(tau), np.ascontiguousarray(y, dtype=float), *c3, np.ascontiguousarray(s1, dtype=float),
+        kernel(kind, float(tau), *soa, np.ascontiguousarray(s1, dtype=float),
                     np.ascontiguousarray(s2, dtype=float), xo, uo, float(tau),
                     self.rho0, self.c0, tw, pw, self.count, self.t0, self.gdt, acc.shape[2], acc, status)
         try:

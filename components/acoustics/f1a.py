@@ -41,67 +41,75 @@ R_MIN = 1e-9
 
 
 @njit(cache=True, inline="always")
-def _arrival(x0, x1, x2, u0, u1, u2, dt_ref, y0, y1, y2, c):
-    """Arrival of a signal emitted at y at source time tau at an observer x(t) = x0 + u (t - t_ref)
-    (dt_ref = tau - t_ref). Returns (s = t - tau, r0, r1, r2 = x(t) - y)."""
-    d0 = x0 + u0 * dt_ref - y0
-    d1 = x1 + u1 * dt_ref - y1
-    d2 = x2 + u2 * dt_ref - y2
+def _geometry(k, m, tau_k, x0, x1, x2, u0, u1, u2, dref, qa, iqa, y, v, a, c, ic):
+    """Arrival and source-observer geometry of sample [k, m] (arrays [n, xyz, source]).
+    Arrival: c^2 s^2 = |d + u s|^2, d = x(tau) - y  ->  (c^2 - u^2) s^2 - 2 (d.u) s - d^2 = 0."""
+    d0 = x0 + u0 * dref - y[k, 0, m]
+    d1 = x1 + u1 * dref - y[k, 1, m]
+    d2 = x2 + u2 * dref - y[k, 2, m]
     du = d0 * u0 + d1 * u1 + d2 * u2
     dd = d0 * d0 + d1 * d1 + d2 * d2
-    uu = u0 * u0 + u1 * u1 + u2 * u2
-    if uu == 0.0:
-        return math.sqrt(dd) / c, d0, d1, d2
-    qa = c * c - uu
-    # c^2 s^2 = |d + u s|^2  ->  (c^2 - u^2) s^2 - 2 (d.u) s - d^2 = 0, the positive root
-    s = (du + math.sqrt(du * du + qa * dd)) / qa
-    return s, d0 + u0 * s, d1 + u1 * s, d2 + u2 * s
+    sd = (du + math.sqrt(du * du + qa * dd)) * iqa
+    r0, r1, r2 = d0 + u0 * sd, d1 + u1 * sd, d2 + u2 * sd
+    r = c * sd
+    v0, v1, v2 = v[k, 0, m], v[k, 1, m], v[k, 2, m]
+    M2 = (v0 * v0 + v1 * v1 + v2 * v2) * ic * ic
+    rv = r0 * v0 + r1 * v1 + r2 * v2
+    D = r - rv * ic                          # r (1 - M_r)
+    inv = 1.0 / (r * D)                      # one division gives 1/r and 1/(1 - M_r)
+    ir = D * inv
+    rh0, rh1, rh2 = r0 * ir, r1 * ir, r2 * ir
+    ra = rh0 * a[k, 0, m] + rh1 * a[k, 1, m] + rh2 * a[k, 2, m]
+    return tau_k + sd, r, rh0, rh1, rh2, M2, rv * ir * ic, ra, ir, r * r * inv, r * inv
 
 
 @njit(cache=True, inline="always")
-def _sample(kind, r0, r1, r2, r, v, a, jk, q1, q2, k, m, s1, s2, rho0, c, ic):
-    """F1A pressures (thickness, loading) in Pa of sample [k, m] of the sources (arrays
-    [n, source, 3]) at one observer at distance vector (r0, r1, r2), |r| = r; and a status code.
-    ic = 1/c (multiplications instead of divisions in the hot loop)."""
-    v0, v1, v2 = v[k, m, 0], v[k, m, 1], v[k, m, 2]
-    M2 = (v0 * v0 + v1 * v1 + v2 * v2) * ic * ic
-    if M2 >= 1.0:
-        return 0.0, 0.0, 1
-    if r < R_MIN:
-        return 0.0, 0.0, 2
-    rv = r0 * v0 + r1 * v1 + r2 * v2
-    D = r - rv * ic                      # r (1 - M_r)
-    inv = 1.0 / (r * D)                  # one division for both 1/r and 1/(1 - M_r)
-    ir = D * inv
-    iom = r * r * inv
-    rh0, rh1, rh2 = r0 * ir, r1 * ir, r2 * ir
-    a0, a1, a2 = a[k, m, 0], a[k, m, 1], a[k, m, 2]
-    Mr = rv * ir * ic
-    ra = rh0 * a0 + rh1 * a1 + rh2 * a2
-    Mdot_r = ra * ic
-    f0, f1, f2 = q1[k, m, 0], q1[k, m, 1], q1[k, m, 2]
-    g0, g1, g2 = q2[k, m, 0], q2[k, m, 1], q2[k, m, 2]
+def _row(kind, k, tau_k, x0, x1, x2, u0, u1, u2, t_ref, y, v, a, jk, q1, q2, s1, s2, rho0, c,
+         tk, pT, pL, bad):
+    """Sample k of every source at one observer: arrival times tk[source] and pressures
+    pT, pL[source] (Pa); bad[source] = M^2, + 4 if the observer is on the source
+    (:func:`_status_code`). Source arrays are [n, xyz, source] (structure of arrays) and the
+    kind test is outside the loops, so the loops over sources vectorize."""
+    ic = 1.0 / c
+    qa = c * c - (u0 * u0 + u1 * u1 + u2 * u2)
+    iqa = 1.0 / qa
+    dref = tau_k - t_ref
     if kind == KIND_COMPACT:
-        # loading, Farassat F1A (compact: l = f dr)
-        lr = (f0 * rh0 + f1 * rh1 + f2 * rh2) * s2
-        lM = (f0 * v0 + f1 * v1 + f2 * v2) * s2 * ic
-        ldr = (g0 * rh0 + g1 * rh1 + g2 * rh2) * s2
-        pL = iom * iom * ir * (ldr * ic + (lr - lM) * ir
-                               + lr * (r * Mdot_r + c * Mr - c * M2) * ir * iom * ic) * INV_FOUR_PI
-        pT = 0.0
-        if s1 != 0.0:
+        for m in range(y.shape[2]):
+            tk[m], r, rh0, rh1, rh2, M2, Mr, ra, ir, iom, iD = _geometry(
+                k, m, tau_k, x0, x1, x2, u0, u1, u2, dref, qa, iqa, y, v, a, c, ic)
+            bad[m] = M2 + (4.0 if r < R_MIN else 0.0)
+            Mdot_r = ra * ic                         # Farassat: r_hat . dM/dtau
+            # loading, Farassat F1A (compact: l = f dr)
+            lr = (q1[k, 0, m] * rh0 + q1[k, 1, m] * rh1 + q1[k, 2, m] * rh2) * s2[m]
+            lM = (q1[k, 0, m] * v[k, 0, m] + q1[k, 1, m] * v[k, 1, m] + q1[k, 2, m] * v[k, 2, m]) * s2[m] * ic
+            ldr = (q2[k, 0, m] * rh0 + q2[k, 1, m] * rh1 + q2[k, 2, m] * rh2) * s2[m]
+            pL[m] = iom * iom * ir * (ldr * ic + (lr - lM) * ir
+                                      + lr * (r * Mdot_r + c * Mr - c * M2) * ir * iom * ic) * INV_FOUR_PI
             # thickness, Lopes 2016 compact form: rho0 V d2/dt2 (1/D), D = r (1 - M_r)
-            iD = r * inv
-            rj = rh0 * jk[k, m, 0] + rh1 * jk[k, m, 1] + rh2 * jk[k, m, 2]
-            va = v0 * a0 + v1 * a1 + v2 * a2
+            rj = rh0 * jk[k, 0, m] + rh1 * jk[k, 1, m] + rh2 * jk[k, 2, m]
+            va = v[k, 0, m] * a[k, 0, m] + v[k, 1, m] * a[k, 1, m] + v[k, 2, m] * a[k, 2, m]
             Dd = -c * Mr + c * M2 - r * ra * ic
             Ddd = -c * (Mdot_r + c * (Mr * Mr - M2) * ir) + (3.0 * va - r * rj) * ic
-            pT = rho0 * s1 * r * iD * iD * iD * iD * (c * Mr * Dd - r * Ddd + 3.0 * r * Dd * Dd * iD) * INV_FOUR_PI
-        return pT, pL, 0
-    vn = v0 * f0 + v1 * f1 + v2 * f2
-    vn_dot = a0 * f0 + a1 * f1 + a2 * f2 + v0 * g0 + v1 * g1 + v2 * g2
-    pT = rho0 * s1 * iom * iom * ir * (vn_dot + vn * (r * Mdot_r + c * Mr - c * M2) * ir * iom) * INV_FOUR_PI
-    return pT, 0.0, 0
+            pT[m] = (rho0 * s1[m] * r * iD * iD * iD * iD
+                     * (c * Mr * Dd - r * Ddd + 3.0 * r * Dd * Dd * iD) * INV_FOUR_PI)
+    else:
+        for m in range(y.shape[2]):
+            tk[m], r, rh0, rh1, rh2, M2, Mr, ra, ir, iom, iD = _geometry(
+                k, m, tau_k, x0, x1, x2, u0, u1, u2, dref, qa, iqa, y, v, a, c, ic)
+            bad[m] = M2 + (4.0 if r < R_MIN else 0.0)
+            # panel thickness, Farassat F1A (q1 = n, q2 = dn/dtau, s1 = dS)
+            vn = v[k, 0, m] * q1[k, 0, m] + v[k, 1, m] * q1[k, 1, m] + v[k, 2, m] * q1[k, 2, m]
+            vn_dot = (a[k, 0, m] * q1[k, 0, m] + a[k, 1, m] * q1[k, 1, m] + a[k, 2, m] * q1[k, 2, m]
+                      + v[k, 0, m] * q2[k, 0, m] + v[k, 1, m] * q2[k, 1, m] + v[k, 2, m] * q2[k, 2, m])
+            pT[m] = (rho0 * s1[m] * iom * iom * ir
+                     * (vn_dot + vn * (r * ra * ic + c * Mr - c * M2) * ir * iom) * INV_FOUR_PI)
+            pL[m] = 0.0
+
+
+@njit(cache=True, inline="always")
+def _status_code(bad):
+    return 2 if bad >= 4.0 else (1 if bad >= 1.0 else 0)
 
 
 @njit(cache=True, inline="always")
@@ -140,61 +148,54 @@ def advanced_time_pressure(kind, tau, y, v, a, jk, q1, q2, s1, s2, obs_x0, obs_u
                            rho0, c, g0, gdt, ng, out, status):
     """Batch advanced-time F1A.
 
-    tau[n] source times (increasing, n >= 4); y, v, a, jk, q1, q2 [n, source, 3] positions,
-    velocities, accelerations, jerks and the kind's vectors (see module doc); s1, s2 [source];
+    tau[n] source times (increasing, n >= 4); y, v, a, jk, q1, q2 [n, xyz, source] positions,
+    velocities, accelerations, jerks and the kind's vectors (module doc); s1, s2 [source];
     obs_x0, obs_u [observer, 3] observer positions at t_ref and velocities; grid t_j = g0 + j gdt,
     j < ng. Adds into out[observer, term(0 thickness, 1 loading), j]; status[observer, 3] =
     (code, time index, source index) of the first failure. Parallel over observers only, each
     observer summed in a fixed order: results do not depend on the thread count.
     """
-    n, ns = tau.shape[0], y.shape[1]
-    ic = 1.0 / c
+    n, ns = tau.shape[0], y.shape[2]
     for o in prange(obs_x0.shape[0]):
         tw = np.zeros((ns, 4))
         pw = np.zeros((ns, 4, 2))
+        tk, pT, pL, bad = np.empty(ns), np.empty(ns), np.empty(ns), np.empty(ns)
         acc = out[o]
-        x0, x1, x2 = obs_x0[o, 0], obs_x0[o, 1], obs_x0[o, 2]
-        u0, u1, u2 = obs_u[o, 0], obs_u[o, 1], obs_u[o, 2]
-        for k in range(n):          # source time outer, source inner: contiguous reads of [k, s]
-            for s in range(ns):
-                ds, r0, r1, r2 = _arrival(x0, x1, x2, u0, u1, u2, tau[k] - t_ref,
-                                          y[k, s, 0], y[k, s, 1], y[k, s, 2], c)
-                pT, pL, code = _sample(kind, r0, r1, r2, c * ds, v, a, jk, q1, q2, k, s,
-                                       s1[s], s2[s], rho0, c, ic)
-                if code != 0 and status[o, 0] == 0:
-                    status[o, 0], status[o, 1], status[o, 2] = code, k, s
-                _push(tw, pw, s, tau[k] + ds, pT, pL)
+        for k in range(n):
+            _row(kind, k, tau[k], obs_x0[o, 0], obs_x0[o, 1], obs_x0[o, 2], obs_u[o, 0], obs_u[o, 1],
+                 obs_u[o, 2], t_ref, y, v, a, jk, q1, q2, s1, s2, rho0, c, tk, pT, pL, bad)
+            for m in range(ns):
+                if bad[m] >= 1.0 and status[o, 0] == 0:
+                    status[o, 0], status[o, 1], status[o, 2] = _status_code(bad[m]), k, m
+                _push(tw, pw, m, tk[m], pT[m], pL[m])
                 if k >= 3:
-                    _deposit(tw, pw, s, g0, gdt, ng, acc, k == 3, k == n - 1)
+                    _deposit(tw, pw, m, g0, gdt, ng, acc, k == 3, k == n - 1)
 
 
 @njit(cache=True, parallel=True)
-def stream_step(kind, tau, y, v3, a3, jk3, q13, q23, s1, s2, obs_x0, obs_u, t_ref, rho0, c,
+def stream_step(kind, tau, y, v, a, jk, q1, q2, s1, s2, obs_x0, obs_u, t_ref, rho0, c,
                 tw, pw, count, g0, gdt, ng, acc_all, status):
     """One source-time sample of sources of one kind for the streaming component.
 
-    y [source, 3] and v3, a3, jk3, q13, q23 [1, source, 3] (velocity, acceleration, jerk and the
-    kind's vectors, module doc) at source time tau; s1, s2 [source]; observers as in
+    y, v, a, jk, q1, q2 [1, xyz, source] (position, velocity, acceleration, jerk and the kind's
+    vectors, module doc) at source time tau; s1, s2 [source]; observers as in
     :func:`advanced_time_pressure`. State: tw[observer, source, 4] arrival times and
     pw[observer, source, 4, 2] pressures of the last four samples; ``count`` samples seen before
     this one. Adds into acc_all[observer, term, j]. After the call every grid time below min over
     sources of tw[o, s, 2] is final for observer o (when count + 1 >= 4).
     """
-    ns = y.shape[0]
-    ic = 1.0 / c
+    ns = y.shape[2]
     for o in prange(obs_x0.shape[0]):
-        x0, x1, x2 = obs_x0[o, 0], obs_x0[o, 1], obs_x0[o, 2]
-        u0, u1, u2 = obs_u[o, 0], obs_u[o, 1], obs_u[o, 2]
+        tk, pT, pL, bad = np.empty(ns), np.empty(ns), np.empty(ns), np.empty(ns)
         two, pwo, acc = tw[o], pw[o], acc_all[o]
-        for s in range(ns):
-            ds, r0, r1, r2 = _arrival(x0, x1, x2, u0, u1, u2, tau - t_ref, y[s, 0], y[s, 1], y[s, 2], c)
-            pT, pL, code = _sample(kind, r0, r1, r2, c * ds, v3, a3, jk3, q13, q23, 0, s,
-                                   s1[s], s2[s], rho0, c, ic)
-            if code != 0 and status[o, 0] == 0:
-                status[o, 0], status[o, 1], status[o, 2] = code, count, s
-            _push(two, pwo, s, tau + ds, pT, pL)
+        _row(kind, 0, tau, obs_x0[o, 0], obs_x0[o, 1], obs_x0[o, 2], obs_u[o, 0], obs_u[o, 1],
+             obs_u[o, 2], t_ref, y, v, a, jk, q1, q2, s1, s2, rho0, c, tk, pT, pL, bad)
+        for m in range(ns):
+            if bad[m] >= 1.0 and status[o, 0] == 0:
+                status[o, 0], status[o, 1], status[o, 2] = _status_code(bad[m]), count, m
+            _push(two, pwo, m, tk[m], pT[m], pL[m])
             if count >= 3:
-                _deposit(two, pwo, s, g0, gdt, ng, acc, count == 3, False)
+                _deposit(two, pwo, m, g0, gdt, ng, acc, count == 3, False)
 
 
 # The same step without the thread pool: waking threads costs milliseconds on a busy machine,
@@ -236,6 +237,11 @@ def check_finite(name, arr, shape=None):
     return arr
 
 
+def to_soa(q):
+    """[n, source, 3] -> the kernels' [n, xyz, source] layout (contiguous)."""
+    return np.ascontiguousarray(np.transpose(np.asarray(q, dtype=np.float64), (0, 2, 1)))
+
+
 def uniform_grid(times):
     """(g0, gdt, n) of a uniformly spaced increasing time array (relative spacing error < 1e-6)."""
     t = check_finite("observer times", times)
@@ -265,8 +271,8 @@ def advanced_pressure(src, obs_x0, t_obs, rho0, c, obs_u=None, t_ref=0.0, what="
         raise AcousticsError(f"{what}: need at least 4 source-time samples, got {src.tau.size}")
     out = np.zeros((obs_x0.shape[0], 2, ng))
     status = np.zeros((obs_x0.shape[0], 3), dtype=np.int64)
-    advanced_time_pressure(src.kind, src.tau, src.y, src.v, src.a, src.jerk, src.q1, src.q2,
-                           src.s1, src.s2, obs_x0, obs_u, float(t_ref), float(rho0), float(c),
-                           g0, gdt, ng, out, status)
+    soa = [to_soa(q) for q in (src.y, src.v, src.a, src.jerk, src.q1, src.q2)]
+    advanced_time_pressure(src.kind, src.tau, *soa, src.s1, src.s2, obs_x0, obs_u, float(t_ref),
+                           float(rho0), float(c), g0, gdt, ng, out, status)
     _raise_status(status, what)
     return out
