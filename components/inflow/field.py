@@ -9,8 +9,10 @@ Above (z ≥ 0), Morillo (INFLOW-APPENDIX.md §7):   ℓ(x) = ∇Σ aΨ(x)
 Near the plane (z < z_lift), exact identity of the linear steady theory ℓ(x) = −∫₀^∞ ∇Φ_p(x+se) ds
 (INFLOW-APPENDIX.md §8, Φ_p = Σ (τ̂/V) Φ the pressure potential, e the upstream free-stream
 direction), split at s₁ = (z_lift − z)/cos χ:
-    ℓ(x) = ℓ_series(x + s₁e) − ∫₀^s₁ ∇Φ_p(x + se) ds
-(Gauss-Legendre in u, s = s₁u², which removes the 1/√s behaviour of ∇Φ_p at the rim). This is the
+    ℓ(x, t) = ℓ_series(x + s₁e, t − s₁/V) − ∫₀^s₁ ∇Φ_p(x + se, t − s/V) ds
+(the unsteady linearised momentum equation integrated along its characteristic; Gauss-Legendre
+in u, s = s₁u², which removes the 1/√s behaviour of ∇Φ_p at the rim; the delayed pressure comes
+from the ring buffer, so a loading switched on at t = 0 acts only on fluid that has met it). This is the
 blending near the disk: it is exact in steady flow, continuous through the plane, and moves every
 series evaluation to z ≥ z_lift where Morillo's series converges fast.
 Below (z < 0), Fei (seed 000 §2; INFLOW-APPENDIX.md §8), with x₀ = x + s₀e on the plane,
@@ -119,9 +121,10 @@ def _lifted(x, y, z, t, fwd, ex, ez, zlift, vconv, hist_t, hist, head, count, nb
     s1 = 0.0
     if z < zlift:
         s1 = (zlift - z) / ez
-        _coef_at(hist_t, hist, head, count, t, sp, cp)
         for g in range(lu.shape[0]):
             s = s1 * lu[g] * lu[g]
+            # the pressure acted on the fluid now at x when it was at x + s e: time t − s/V
+            _coef_at(hist_t, hist, head, count, t - s / vconv, sp, cp)
             cpsi, spsi = _basis(x + s * ex, y, z + s * ez, nb, mmax, khat, imh, glt, glw,
                                 p, pt, sdp, q, dq, val, gr, gz, gt, trig, wk)
             gx, gy, gzz = _contract(cp, cp, nb, mmax, cpsi, spsi, val, gr, gz, gt, trig, False)
