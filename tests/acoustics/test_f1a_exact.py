@@ -105,3 +105,29 @@ def test_nan_loads_and_mismatched_lengths_are_refused():
         SampledSources(KIND_COMPACT, tau, z, z, z, z, bad, z, np.zeros(1), np.ones(1))
     with pytest.raises(AcousticsError, match="shape"):
         SampledSources(KIND_COMPACT, tau, z, z, z, z, z[:5], z, np.zeros(1), np.ones(1))
+
+
+def test_uniformly_moving_force_and_volume_match_the_convected_potential():
+    """A steady point force F and volume V moving at constant Mach M (0.5, oblique): the
+    retarded potential is 1/(4 pi R_s), R_s^2 = (M.d)^2 + (1 - M^2)|d|^2 with d = x - y(t)
+    (present position), so p_L = F.[(M.d) M + (1 - M^2) d]/(4 pi R_s^3) and
+    p_T = rho0 V c^2 [3 (M.d)^2/R_s^5 - M^2/R_s^3]/(4 pi) (d/dt R_s^2 = -2 c M.d)."""
+    vel = np.array([0.4 * C, 0.3 * C, 0.0])
+    F, vol = np.array([1.0, -2.0, 3.0]), 0.01
+    tau = np.linspace(-1, 1, 4001)
+    n = tau.size
+    z = np.zeros((n, 1, 3))
+    src = SampledSources(KIND_COMPACT, tau, (vel * tau[:, None])[:, None, :], z + vel, z, z, z + F, z,
+                         np.array([vol]), np.array([1.0]))
+    obs = np.array([[5.0, 3.0, 2.0], [-4.0, 1.0, -3.0], [0.0, 0.0, 1.5]])
+    t = np.linspace(0.2, 0.4, 50)
+    p = advanced_pressure(src, obs, t, RHO, C)
+    M = vel / C
+    for o in range(3):
+        d = obs[o] - vel * t[:, None]
+        Md = d @ M
+        Rs = np.sqrt(Md ** 2 + (1 - M @ M) * np.sum(d * d, 1))
+        pL = (F @ M * Md + (1 - M @ M) * (d @ F)) / (4 * np.pi * Rs ** 3)
+        pT = RHO * vol * C ** 2 * (3 * Md ** 2 / Rs ** 5 - (M @ M) / Rs ** 3) / (4 * np.pi)
+        assert np.max(np.abs(p[o, 1] - pL)) < 1e-7 * np.max(np.abs(pL))
+        assert np.max(np.abs(p[o, 0] - pT)) < 1e-7 * np.max(np.abs(pT))
