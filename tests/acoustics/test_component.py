@@ -161,3 +161,23 @@ def test_streaming_noncompact_sources_match_batch_rigid_rotor():
         p = comp.pressure(name)
         err = np.max(np.abs(p[:, sel] - ref[:, sel]), axis=1) / np.ptp(ref[:, sel], axis=1)
         assert np.max(err) < 5e-4, (name, err)   # central differences of the point positions
+
+
+def test_state_rollback_reproduces_the_run():
+    """get_state/set_state (the master's fixed-point iteration) restores the accumulated field."""
+    dt = 2 * np.pi / OMEGA / 360
+    a, b = _make(observers=OBS[:1]), _make(observers=OBS[:1])
+    a.initialize(0.0)
+    b.initialize(0.0)
+    for k in range(400):
+        for comp in (a, b):
+            _feed(comp, k * dt + dt)
+        if k == 200:
+            saved = b.get_state()
+            b["rot_f_fluid_b"] = 2 * b["rot_f_fluid_b"]    # a trial iterate with other loads ...
+            b.step(k * dt, dt)
+            b.set_state(saved)                             # ... rolled back
+            _feed(b, k * dt + dt)
+        a.step(k * dt, dt)
+        b.step(k * dt, dt)
+    assert np.array_equal(a.pressure(), b.pressure())
