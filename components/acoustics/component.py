@@ -26,7 +26,7 @@ from cosim.schema import Field
 
 from .f1a import (KIND_COMPACT, KIND_PANEL, PARALLEL_MIN_WORK, AcousticsError, _raise_status,
                   stream_step, stream_step_serial, to_soa)
-from .noncompact import _section_axes, chordwise_points, panel_points
+from .noncompact import section_axes, chordwise_points, panel_points
 from .observers import build_observers
 
 
@@ -164,7 +164,7 @@ class Acoustics(Component):
         e_t = e_t / speed
         sense = float(self.params.get("rotation", {}).get(r, 1))
         n = sense * _cross(e_s, e_t)
-        c_hat, s_hat = _section_axes(e_t, n, theta)
+        c_hat, s_hat = section_axes(e_t, n, theta)
         out = {}
         if self.loading_mode == "chordwise":
             off, frac = chordwise_points(np.broadcast_to(chord, (nb, ne)), c_hat, self.params.get("n_chord", 12))

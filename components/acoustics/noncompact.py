@@ -50,7 +50,7 @@ def centroid_offsets_b(chord, theta, x_centroid):
     return np.stack([0 * d, -d * np.cos(th), -d * np.sin(th)], -1)
 
 
-def _section_axes(e_t, n, theta):
+def section_axes(e_t, n, theta):
     """Chord (LE to TE) and thickness directions [..., 3] at pitch theta [...] (module doc)."""
     th = np.asarray(theta, float)[..., None]
     c_hat = -np.cos(th) * e_t - np.sin(th) * n
@@ -108,7 +108,7 @@ def rotor_chordwise_loading_sources(tau, *, omega, axis, ref_dir, n_blades, radi
     e_r, e_t, n = blade_frame(axis, ref_dir)
     radius, chord = np.asarray(radius, float), np.asarray(chord, float)
     ne = radius.size
-    c_hat, _ = _section_axes(e_t, n, theta)                            # [ne, 3]
+    c_hat, _ = section_axes(e_t, n, theta)                            # [ne, 3]
     off_vec, frac = chordwise_points(chord, c_hat, n_chord)            # [ne, nc, 3]
     basis = np.stack([e_r, e_t, n])
     offsets_b = (off_vec @ basis.T).reshape(-1, 3)                     # (e_r, e_t, n) components
@@ -127,7 +127,7 @@ def rotor_panel_thickness_sources(tau, *, omega, axis, ref_dir, n_blades, radius
     along e_r over its width dr and closed at both ends (:func:`panel_points`)."""
     e_r, e_t, n = blade_frame(axis, ref_dir)
     radius = np.asarray(radius, float)
-    c_hat, s_hat = _section_axes(e_t, n, theta)
+    c_hat, s_hat = section_axes(e_t, n, theta)
     pts, nrm, area = panel_points(radius[:, None] * e_r, np.broadcast_to(e_r, c_hat.shape), c_hat,
                                   s_hat, chord, dr, thickness_ratio, n_chord)
     pts, nrm, area = pts.reshape(-1, 3), nrm.reshape(-1, 3), area.reshape(-1)

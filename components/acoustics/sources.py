@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .f1a import KIND_COMPACT, KIND_PANEL, AcousticsError, check_finite
+from .f1a import KIND_COMPACT, AcousticsError, check_finite
 
 
 @dataclass

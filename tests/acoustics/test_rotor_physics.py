@@ -2,7 +2,6 @@
 thrust/drag interplay; kernel results independent of the thread count."""
 import numba
 import numpy as np
-import pytest
 
 from components.acoustics.f1a import advanced_pressure
 from components.acoustics.metrics import spl_max
