@@ -24,7 +24,7 @@ import numpy as np
 from cosim.component import Component, ComponentError, Variable
 from cosim.schema import Field
 
-from .f1a import (KIND_COMPACT, KIND_PANEL, PARALLEL_MIN_WORK, AcousticsError, _raise_status,
+from .f1a import (KIND_COMPACT, KIND_PANEL, PARALLEL_MIN_WORK, AcousticsError, raise_status,
                   stream_step, stream_step_serial, to_soa)
 from .noncompact import section_axes, chordwise_points, panel_points
 from .observers import build_observers
@@ -258,7 +258,7 @@ class Acoustics(Component):
                     np.ascontiguousarray(s2, dtype=float), xo, uo, float(tau),
                     self.rho0, self.c0, tw, pw, self.count, self.t0, self.gdt, acc.shape[2], acc, status)
         try:
-            _raise_status(status, f"{self.name} rotor {r} at t = {tau:.6g} s", self.obs.names())
+            raise_status(status, f"{self.name} rotor {r} at t = {tau:.6g} s", self.obs.names())
         except AcousticsError as exc:
             raise ComponentError(str(exc)) from None
         return tw[:, :, 2].min(axis=1) if self.count >= 3 else np.full(no, -np.inf)

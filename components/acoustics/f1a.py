@@ -209,7 +209,7 @@ class AcousticsError(ValueError):
     """Bad input to the acoustics: the message names the input and what would be valid."""
 
 
-def _raise_status(status, what, obs_names=None):
+def raise_status(status, what, obs_names=None):
     bad = np.nonzero(status[:, 0])[0]
     if bad.size == 0:
         return
@@ -274,5 +274,5 @@ def advanced_pressure(src, obs_x0, t_obs, rho0, c, obs_u=None, t_ref=0.0, what="
     soa = [to_soa(q) for q in (src.y, src.v, src.a, src.jerk, src.q1, src.q2)]
     advanced_time_pressure(src.kind, src.tau, *soa, src.s1, src.s2, obs_x0, obs_u, float(t_ref),
                            float(rho0), float(c), g0, gdt, ng, out, status)
-    _raise_status(status, what)
+    raise_status(status, what)
     return out
