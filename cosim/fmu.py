@@ -98,6 +98,18 @@ def read_fmu(path) -> "fmpy.model_description.ModelDescription":
     return md
 
 
+def rotorcosim_annotations(path) -> dict[str, tuple[str, bool]]:
+    """{variable: (group, summary)} from ``VendorAnnotations/Tool[@name="rotorcosim"]`` of an
+    FMU we built (fmus/); empty for other FMUs."""
+    import xml.etree.ElementTree as ET
+    with zipfile.ZipFile(path) as z:
+        root = ET.fromstring(z.read("modelDescription.xml"))
+    out = {}
+    for v in root.findall("VendorAnnotations/Tool[@name='rotorcosim']/Variables/Variable"):
+        out[v.get("name")] = (v.get("group", "outputs"), v.get("summary") == "true")
+    return out
+
+
 def _check_slave_guid(path, guid, label) -> None:
     """Our FMUs (fmus/) carry the GUID in resources/component.json too: pythonfmu's binary does
     not compare the GUID given to fmi2Instantiate, so we compare the two here."""
@@ -263,8 +275,11 @@ class FmuComponent(Component):
         self._par = [_Buffers(k, [g for g in by_causality["parameter"] if g.kind == k]) for k in _KINDS]
         readable = [g for g in declared if g.causality in ("output", "local")]
         self._out = [_Buffers(k, [g for g in readable if g.kind == k]) for k in _KINDS]
+        notes = rotorcosim_annotations(self.fmu_path)
         return [Variable(g.name, g.causality, g.unit, g.shape,
-                         doc=f"{g.doc} [FMI {g.fmi_base}]".strip(), start=starts[g.name])
+                         doc=f"{g.doc} [FMI {g.fmi_base}]".strip(), start=starts[g.name],
+                         group=notes.get(g.name, ("outputs", False))[0],
+                         summary=notes.get(g.name, ("outputs", False))[1])
                 for g in declared]
 
     def _parameter_values(self, md, given: dict) -> list[tuple]:
@@ -475,8 +490,8 @@ def as_fmu_components(components, build_dir) -> dict[str, FmuComponent]:
         path = build_fmu(type_name_of(type(comp)), comp.params, build_dir, name=comp.name,
                          substeps=comp.substeps)
         twin = FmuComponent(comp.name, fmu=str(path))
-        ours = [(v.name, v.causality, v.shape, v.unit) for v in comp.variables]
-        theirs = [(v.name, v.causality, v.shape, v.unit) for v in twin.variables]
+        ours = [(v.name, v.causality, v.shape, v.unit, v.group, v.summary) for v in comp.variables]
+        theirs = [(v.name, v.causality, v.shape, v.unit, v.group, v.summary) for v in twin.variables]
         if ours != theirs:
             raise FmuError(f"{twin.label}: its variables differ from component {comp.name!r}'s: "
                            f"{sorted(set(ours) ^ set(theirs))}")

@@ -150,7 +150,9 @@ def build_fmu(type_name: str, params: dict, out_dir, name: str | None = None, *,
             for item in src.infolist():
                 data = src.read(item.filename)
                 if item.filename == "modelDescription.xml":
-                    data = complete_model_description(data, _units(comp), _starts(comp))
+                    data = complete_model_description(
+                        data, _units(comp), _starts(comp),
+                        [(v.name, v.group, v.summary) for v in comp.variables])
                 dst.writestr(item.filename, data)
         os.replace(partial, target)
     return target

@@ -34,12 +34,16 @@ def unit_element(unit: str) -> ET.Element:
 
 
 def complete_model_description(xml: bytes, units: dict[str, str],
-                               starts: dict[str, float] | None = None) -> bytes:
+                               starts: dict[str, float] | None = None,
+                               groups: list[tuple[str, str, bool]] | None = None) -> bytes:
     """Return the model description with units and a valid ModelStructure.
 
     ``units`` maps an FMI variable name to its unit string; names not in it keep no unit.
     ``starts`` maps names to exact start values: pythonfmu writes 16 significant digits, which
     does not round-trip every double, so starts are rewritten with ``repr`` (17 when needed).
+    ``groups`` [(variable, group, summary)] go into ``VendorAnnotations/Tool[@name="rotorcosim"]``
+    (FMI 2.0 §2.2.6): the log channel and summary flag of each (array) variable, which
+    :class:`cosim.fmu.FmuComponent` reads back.
     """
     starts = starts or {}
     root = ET.fromstring(xml)
@@ -66,6 +70,12 @@ def complete_model_description(xml: bytes, units: dict[str, str],
 
     for old in root.findall("UnitDefinitions") + root.findall("ModelStructure"):
         root.remove(old)
+    if groups:
+        tool = ET.SubElement(ET.SubElement(root, "VendorAnnotations"), "Tool", name="rotorcosim")
+        node = ET.SubElement(tool, "Variables")
+        for name, group, summary in groups:
+            ET.SubElement(node, "Variable", name=name, group=group,
+                          summary="true" if summary else "false")
     if used:
         unit_defs = ET.Element("UnitDefinitions")
         for unit in sorted(used):

@@ -8,8 +8,10 @@ import pytest
 
 from cosim.api import RunError, find_scenario, run_scenario
 from cosim.fmu import scalar_names
+from cosim.log import read_log
 from cosim.master import Master, MasterOptions
 from cosim.scenario import load_scenario
+from cosim.schema import ScenarioError
 from cosim.ssp import export_ssp
 
 from .fmu_helpers import libcosim_run, quiet_libcosim
@@ -34,13 +36,20 @@ def relative_difference(a, b):
 def test_scenario_with_every_component_as_fmu_is_identical_to_in_process(tmp_path, scenario):
     try:
         in_process = run_scenario(scenario, steps=STEPS, log_path=tmp_path / "a.mcap")
-    except RunError as exc:   # the physics components are still being written
+    except (RunError, ScenarioError) as exc:   # the physics components are still being written
         pytest.skip(f"{scenario} does not run in-process yet: {exc}")
     as_fmus = run_scenario(scenario, steps=STEPS, log_path=tmp_path / "b.mcap", fmu=True)
     assert all(type(c).__name__ == "FmuComponent" for c in as_fmus.components.values())
     a, b = outputs(in_process), outputs(as_fmus)
     assert a.keys() == b.keys()
     assert relative_difference(a, b) <= 1e-12
+    # every logged output at every step
+    log_a, log_b = read_log(tmp_path / "a.mcap"), read_log(tmp_path / "b.mcap")
+    assert log_a.channels.keys() == log_b.channels.keys()
+    for topic, ch in log_a.channels.items():
+        other = log_b.channels[topic]
+        assert list(ch.step) == list(other.step) == list(range(STEPS + 1)), topic
+        assert relative_difference(ch.values, other.values) <= 1e-12, topic
 
 
 def test_libcosim_runs_the_isolated_rotor_ssp_like_our_jacobi_master(tmp_path):
