@@ -8,9 +8,9 @@ Ellipsoidal coordinates (z ≥ 0): r² = (1−ν²)(1+η²), z = νη.
 
 Numerics of Q̄ (the forward recurrence in n is unstable for η ≳ 0.1 at high n because Q̄ is the
 *minimal* solution of the three-term recurrence):
-- η < 0.1: forward recurrence from Q̄_m^m and Q̄_(m+1)^m (amplification (η+√(1+η²))^(2n) < 1e3
-  for n ≤ 32);
-- η ≥ 0.1: Miller's backward recurrence started k = 20/asinh(η) indices above the top, normalised
+- small η (amplification (η+√(1+η²))^(2 n_top) < 1e5): forward recurrence from Q̄_m^m and
+  Q̄_(m+1)^m;
+- otherwise: Miller's backward recurrence started k = 20/asinh(η) indices above the top, normalised
   by Q̄_m^m.
 Q̄_m^m has the closed form (from Q_m^m(z) ∝ (z²−1)^(m/2) ∫_z^∞ (t²−1)^(−m−1) dt, DLMF 14.6):
     Q̄_m^m(iη) = (1+η²)^(m/2) I_m(u₀)/I_m(π/2),  I_m(u₀) = ∫₀^u₀ sin^(2m)u du,  u₀ = acot η,
@@ -26,8 +26,8 @@ import math
 import numpy as np
 from numba import njit
 
-# Gauss-Legendre nodes on [0, 1] for I_m(u₀): exact to round-off for m ≤ 40 (tested vs mpmath)
-_GL_X, _GL_W = np.polynomial.legendre.leggauss(48)
+# Gauss-Legendre nodes on [0, 1] for I_m(u₀): to round-off for m ≤ 30 (tested vs mpmath)
+_GL_X, _GL_W = np.polynomial.legendre.leggauss(36)
 GL_T = 0.5 * (_GL_X + 1.0)
 GL_W = 0.5 * _GL_W
 
@@ -233,8 +233,9 @@ def qbar_table(eta, nmax, mmax, khat, im_half_pi, gl_t, gl_w, q, dq, work):
             continue
         qmm, dqmm = qmm_all[m], dqmm_all[m]
         opq = 1.0 + eta * eta
-        if eta < 0.1:
-            # forward recurrence, stable enough at small η
+        if 2.0 * ntop * math.asinh(eta) < 11.5:
+            # forward recurrence: round-off grows like (η+√(1+η²))^(2n) relative to Q̄_n, here
+            # below 1e5, i.e. relative error < 1e-11 up to the top index
             q[m, m] = qmm
             if m + 1 <= ntop:
                 # Q̄_(m+1)^m = −K̂_m^m [(1+η²) dQ̄_m^m/dη + (m+1) η Q̄_m^m]

@@ -103,7 +103,7 @@ def test_probe_points_on_the_rim_at_the_hub_and_at_infinity_give_finite_values()
     v = d["v_probe_p_b"][0]
     assert np.all(np.isfinite(v))
     # hub: elliptic loading, linear theory with V = λ_m: ℓ(0) = (3/4) C_T/V = 1.5 w0 (exact, 1 mode)
-    assert v[1, 2] == pytest.approx(-1.5 * W0, rel=1e-9)
+    assert v[1, 2] == pytest.approx(-1.5 * W0, rel=1e-6)   # 6-node lift quadrature: 3e-8
     np.testing.assert_array_equal(v[2:4], 0.0)
 
 
