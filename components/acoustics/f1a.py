@@ -7,8 +7,9 @@ a uniform observer-time grid t_j = g0 + j*gdt by 4-point Lagrange interpolation 
 arrival times of consecutive samples of the same source (arrival times are monotonic for a
 subsonic source).
 
-Formulas (DESIGN.md §5.5; Farassat, NASA TM-2007-214853 eqs. 5-6 (F1A); Lopes 2016 compact
-thickness), all at fixed observer position x, dots = d/dtau:
+Formulas (DESIGN.md §5.5; seed 000 §3, Formulation 1A as written after its eq. 1, from Brentner &
+Farassat; Farassat, NASA TM-2007-214853; Lopes 2016 compact thickness, re-derived here as
+rho0 V d2/dt2 [1/(r (1 - M_r))] of a moving point volume), at fixed observer position x, dots = d/dtau:
   M_r = r_hat.v/c,   Farassat's Mdot_r = r_hat.(dM/dtau) = r_hat.a/c (r_hat held fixed),
   the full derivative dM_r/dtau = r_hat.a/c + c (M_r^2 - M^2)/r
   4 pi p_L = l_dot_r/(c r (1-M_r)^2) + (l_r - l_M)/(r^2 (1-M_r)^2)
