@@ -1,0 +1,152 @@
+"""The interaction-noise study of seed 000 §4 (d32a6ac7233e7d24), end to end: run every case
+(in parallel processes), one MCAP per case, then the table of max-SPL changes due to interaction.
+
+    from components.studies.seed000 import run_study
+    rows = run_study("out/seed000", quick=True)
+"""
+from __future__ import annotations
+
+import csv
+import json
+import multiprocessing
+import os
+import time
+import tomllib
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from pathlib import Path
+
+import numpy as np
+
+from .cases import CASES, CONFIGS, Case, quick_overrides
+
+# One BLAS/numba thread per worker process: the inflow's small matrix exponentials are ~250x
+# slower with OpenBLAS's thread pool on a loaded 2-core machine (measured: 8 ms vs 0.03 ms for a
+# 20 x 20 expm), and the workers already use every core.
+SINGLE_THREAD_ENV = {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1",
+                     "NUMBA_NUM_THREADS": "1"}
+
+# longest first, so that two workers finish together (measured: forward flight and the
+# sub-stepped tail rotor cost most)
+RUN_ORDER = ("coaxial_forward", "main_tail", "coaxial_hover")
+
+
+def run_case(case: Case, out_dir: str, quick: bool) -> dict:
+    """Run one case to <out_dir>/<case>.mcap; never raises (a failure is a row)."""
+    from cosim.api import run_scenario
+    log_path = str(Path(out_dir) / f"{case.name}.mcap")
+    row = {"case": case.name, "config": case.config, "interacting": case.interacting,
+           "log": log_path, "status": "ok", "error": ""}
+    raw = tomllib.loads(case.path.read_text())
+    overrides = quick_overrides(case, raw) if quick else None
+    t0 = time.perf_counter()
+    try:
+        system = run_scenario(str(case.path), log_path=log_path, overrides=overrides)
+        row["steps"] = int(system.master.step_index)
+    except Exception as exc:      # reported in the table; the other cases go on
+        row["status"], row["error"] = "failed", f"{type(exc).__name__}: {exc}".splitlines()[0][:400]
+    row["wall_s"] = round(time.perf_counter() - t0, 1)
+    return row
+
+
+def run_cases(cases, out_dir, quick=False, workers=None, echo=print) -> list[dict]:
+    """Run cases in up to ``workers`` processes (default: the cores, at most the cases)."""
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    cases = sorted(cases, key=lambda c: (RUN_ORDER.index(c.config), not c.interacting))
+    workers = max(1, min(workers or os.cpu_count() or 1, len(cases)))
+    rows = []
+    saved = {k: os.environ.get(k) for k in SINGLE_THREAD_ENV}
+    os.environ.update(SINGLE_THREAD_ENV)       # inherited by the spawned workers only
+    try:
+        ctx = multiprocessing.get_context("spawn")   # fresh interpreters read the variables
+        with ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as pool:
+            futs = [pool.submit(run_case, c, str(out_dir), quick) for c in cases]
+            for f in as_completed(futs):
+                rows.append(f.result())
+                _echo_row(rows[-1], echo)
+    finally:
+        for k, v in saved.items():
+            if v is None:
+                os.environ.pop(k, None)
+            else:
+                os.environ[k] = v
+    order = [c.name for c in CASES]
+    return sorted(rows, key=lambda r: order.index(r["case"]))
+
+
+def _echo_row(row, echo):
+    if echo:
+        msg = f"{row['case']:34s} {row['wall_s']:7.1f} s  {row['status']}"
+        echo(msg + (f": {row['error']}" if row["error"] else ""))
+
+
+# ----- results ---------------------------------------------------------------------------------
+def interaction_table(logs: dict[str, str]) -> list[dict]:
+    """Max-SPL changes due to interaction, one row per configuration and radiating rotor.
+
+    ``logs``: {case name: MCAP path}. Columns: max over the observer plane of the max-pressure
+    SPL (dB) with and without interaction and their difference; the mean and the largest
+    per-observer change; for the main/tail case the Fig. 14 point as well."""
+    from .analysis import MissingSignal, load_run, point_index, spl_by_rotor
+    rows = []
+    for cfg in CONFIGS.values():
+        pair = {i: logs.get(Case(cfg.name, i).name) for i in (True, False)}
+        if not all(pair.values()):
+            continue
+        try:
+            runs = {i: load_run(p) for i, p in pair.items()}
+            spl = {i: spl_by_rotor(r) for i, r in runs.items()}
+        except (MissingSignal, OSError) as exc:
+            rows.append({"config": cfg.name, "rotor": "", "note": str(exc)})
+            continue
+        plane = np.array([i for i, n in enumerate(_observer_names(runs[True]))
+                          if n.startswith(cfg.observer_prefix + "_a")])
+        for rotor in list(cfg.radiating) + ["total"]:
+            a, b = spl[True][rotor], spl[False][rotor]
+            d = a[plane] - b[plane]
+            row = {"config": cfg.name, "rotor": rotor,
+                   "max_spl_interacting_db": round(float(a[plane].max()), 2),
+                   "max_spl_isolated_db": round(float(b[plane].max()), 2),
+                   "delta_max_db": round(float(a[plane].max() - b[plane].max()), 2),
+                   "delta_mean_db": round(float(d.mean()), 2),
+                   "delta_largest_db": round(float(d.max()), 2)}
+            lo_hi = cfg.paper_db.get(rotor)
+            row["paper_db"] = "" if lo_hi is None else (f"+{lo_hi[0]:g}" if lo_hi[0] == lo_hi[1]
+                                                        else f"+{lo_hi[0]:g} to +{lo_hi[1]:g}")
+            for pname in cfg.points:
+                k = point_index(runs[True], pname)
+                row[f"delta_{pname}_db"] = round(float(a[k] - b[k]), 2)
+            rows.append(row)
+    return rows
+
+
+def _observer_names(run):
+    from .analysis import observer_set
+    return observer_set(run).names()
+
+
+def write_results(rows_runs: list[dict], rows_spl: list[dict], out_dir) -> tuple[Path, Path]:
+    out_dir = Path(out_dir)
+    csv_path, json_path = out_dir / "results.csv", out_dir / "results.json"
+    cols: list[str] = []
+    for r in rows_spl:
+        cols += [k for k in r if k not in cols]
+    with open(csv_path, "w", newline="") as fp:
+        w = csv.DictWriter(fp, fieldnames=cols or ["config"])
+        w.writeheader()
+        w.writerows(rows_spl)
+    json_path.write_text(json.dumps({"cases": rows_runs, "spl_changes": rows_spl}, indent=2))
+    return csv_path, json_path
+
+
+def run_study(out_dir, quick=False, workers=None, echo=print, cases=CASES):
+    """Run the cases, write MCAPs, results.csv and results.json; returns (runs, spl rows)."""
+    t0 = time.perf_counter()
+    runs = run_cases(cases, out_dir, quick, workers, echo)
+    logs = {r["case"]: r["log"] for r in runs if r["status"] == "ok"}
+    spl = interaction_table(logs)
+    write_results(runs, spl, out_dir)
+    if echo:
+        echo(f"{'all cases':34s} {time.perf_counter() - t0:7.1f} s (wall, "
+             f"{max(1, min(workers or os.cpu_count() or 1, len(cases)))} processes)")
+    return runs, spl
