@@ -56,7 +56,8 @@ class Acoustics(Component):
         "speed_of_sound_m_s": Field(float, unit="m/s", default=340.0, positive=True, doc="speed of sound"),
         "observers": Field(list, doc="observer tables (components/acoustics/observers.py)"),
         "observer_dt_s": Field(float, unit="s", default=0.0, minimum=0.0,
-                               doc="observer-time grid step; 0: the first step's dt"),
+                               doc="observer-time grid step; 0: half the first step (seed 002: "
+                                   "an observer step of about 0.5 deg of azimuth)"),
         "output_delay_s": Field(float, unit="s", default=0.0, minimum=0.0,
                                 doc="t_out = t + dt - delay; 0: from the geometry at the first step"),
         "inputs_at": Field(str, default="end", choices=("end", "start"),
@@ -188,7 +189,7 @@ class Acoustics(Component):
 
     def step(self, t, dt):
         if self.gdt == 0.0:
-            self.gdt = dt
+            self.gdt = 0.5 * dt
         t_in = t + dt if self.params.get("inputs_at", "end") == "end" else t
         self.history.append(self._sources_g(t_in))
         self.history = self.history[-3:]
