@@ -22,9 +22,11 @@ from __future__ import annotations
 
 import ctypes
 import difflib
+import itertools
 import pickle
 import re
 import shutil
+import weakref
 import zipfile
 from collections import deque
 from pathlib import Path
@@ -208,6 +210,31 @@ def _as_array(base, items):
     return None
 
 
+# FMPy's logger proxy (which formats the variadic message) keeps ONE Python logger for the
+# whole process: the last one given to addLoggerProxy. So every FmuComponent gives the same
+# logger, created once and never freed, and it sends each message to its FmuComponent by the
+# componentEnvironment pointer (FMI 2.0 §2.1.5), which the FMU passes back unchanged.
+_LOG_TARGETS: "weakref.WeakValueDictionary[int, FmuComponent]" = weakref.WeakValueDictionary()
+_LOG_IDS = itertools.count(1)
+_LOGGER = []
+
+
+def _dispatch_log(env, instance, status, category, message):
+    target = _LOG_TARGETS.get(env or 0)
+    if target is not None:
+        target._log(env, instance, status, category, message)
+    else:   # an FMU instantiated by fmpy itself (simulate_fmu): print as fmpy does
+        from fmpy.fmi1 import printLogMessage
+        printLogMessage(env, instance, status, category, message)
+
+
+def _shared_logger():
+    if not _LOGGER:
+        from fmpy.fmi2 import fmi2CallbackLoggerTYPE
+        _LOGGER.append(fmi2CallbackLoggerTYPE(_dispatch_log))
+    return _LOGGER[0]
+
+
 class _Buffers:
     """Value references and a value buffer for one FMI type and direction, for one FMI call."""
 
@@ -337,7 +364,7 @@ class FmuComponent(Component):
         import fmpy
         from fmpy import calloc, free
         from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
-                               fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
+                               fmi2CallbackFunctions)
         md = self.model_description
         self._unzip_dir = fmpy.extract(str(self.fmu_path))
         try:
@@ -348,9 +375,11 @@ class FmuComponent(Component):
             self._fmu = None
             raise self._error("loading its shared library", exc) from None
         cb = fmi2CallbackFunctions()
-        cb.logger = fmi2CallbackLoggerTYPE(self._log)
+        cb.logger = _shared_logger()
         cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
         cb.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+        cb.componentEnvironment = self._log_id = next(_LOG_IDS)
+        _LOG_TARGETS[self._log_id] = self
         try:
             from fmpy.logging import addLoggerProxy
             addLoggerProxy(ctypes.byref(cb))   # formats the variadic log message

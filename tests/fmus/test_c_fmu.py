@@ -151,3 +151,16 @@ def test_unreadable_unit_needs_an_explicit_unit(tmp_path):
         FmuComponent("lag", fmu=str(path))
     lag = FmuComponent("lag", fmu=str(path), units={"u": "N"})
     assert lag.variable("u").unit == "N"
+
+
+def test_each_fmus_log_messages_reach_its_own_component(lag_fmu):
+    failing = FmuComponent("failing", fmu=str(lag_fmu), parameters={"fail_at": 0.0})
+    failing.initialize(0.0)
+    healthy = FmuComponent("healthy", fmu=str(lag_fmu))   # instantiated after the failing one
+    healthy.initialize(0.0)
+    with pytest.raises(FmuError, match=r"FMU 'failing'.*the FMU logged: .*actuator failure"):
+        failing.step(0.0, H)
+    healthy.step(0.0, H)
+    assert not healthy._messages
+    failing.terminate()
+    healthy.terminate()
