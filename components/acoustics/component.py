@@ -71,6 +71,9 @@ class Acoustics(Component):
                                  doc="t/c of the NACA 00xx sections (thickness = 'panels')"),
         "rotation": Field(dict, default={}, doc="{rotor: +1 | -1}: turning sense about the thrust "
                                                 "side (non-compact sources only), default +1"),
+        "medium": Field(str, default="still", choices=("still", "from_flight"),
+                        doc="still: air at rest in G; from_flight: air moving uniformly at "
+                            "v_g + R_gb v_air_b (wind tunnel, wind), from the v_air_b input"),
     }
 
     def setup(self, params):
@@ -96,6 +99,8 @@ class Acoustics(Component):
                 Variable("v_g", "input", "m/s", (3,), "vehicle velocity in G", "vehicle"),
                 Variable("R_gb", "input", "1", (3, 3), "rotation body -> ground", "vehicle", start=np.eye(3)),
                 Variable("omega_b", "input", "rad/s", (3,), "body angular rates in B", "vehicle"),
+                Variable("v_air_b", "input", "m/s", (3,), "air velocity relative to the vehicle, in B "
+                         "(read only with medium = 'from_flight')", "vehicle"),
                 Variable("p_thickness", "output", "Pa", (no,), "thickness pressure at t_out [observer]", "pressure"),
                 Variable("p_loading", "output", "Pa", (no,), "loading pressure at t_out [observer]", "pressure"),
                 Variable("p_total", "output", "Pa", (no,), "total pressure at t_out [observer]", "pressure", summary=True),
@@ -142,7 +147,16 @@ class Acoustics(Component):
             rotors[r] = dict(y=xg + x @ R.T, v_rel=v, a_rel=a, x_b=x, f=f_c @ R.T, vol=vol, dr=dr)
             if self.loading_mode != "compact" or self.thickness_mode == "panels":
                 rotors[r].update(self._noncompact_g(r, xg, R, f))
-        return dict(t=t, x_g=xg, v_g=vg, R=R, w=w, rotors=rotors)
+        # F1A holds in the frame of the air: with a uniformly moving medium, positions are taken
+        # in that frame, x_A = x_G - wind t (velocities relative to the air, observers fixed in G
+        # move at -wind), where the air is at rest
+        wind = vg + R @ np.array(self["v_air_b"], float) if self.params.get("medium") == "from_flight" else np.zeros(3)
+        for sets in rotors.values():
+            for key in ("compact", "chord", "panel"):
+                tgt = sets if key == "compact" else sets.get(key)
+                if tgt is not None:
+                    tgt["y"] = tgt["y"] - wind * t
+        return dict(t=t, x_g=xg, v_g=vg, R=R, w=w, rotors=rotors, wind=wind)
 
     def _noncompact_g(self, r, xg, R, f_b):
         """Chordwise loading points and thickness panels in G; the section frame comes from the
@@ -181,11 +195,12 @@ class Acoustics(Component):
         return out
 
     def _observer_kinematics(self, st):
-        """Observer positions [O, 3] in G at the sample's time and velocities [O, 3]."""
+        """Observer positions [O, 3] at the sample's time and velocities [O, 3], in the frame
+        of the air (G when the air is still)."""
         p, mov = self.obs.positions, self.obs.moving
         x = np.where(mov[:, None], st["x_g"] + p @ st["R"].T, p)
         u = np.where(mov[:, None], st["v_g"] + _cross(st["w"], p) @ st["R"].T, 0.0)
-        return x, u
+        return x - st["wind"] * st["t"], u - st["wind"]
 
     def step(self, t, dt):
         if self.gdt == 0.0:
@@ -209,7 +224,7 @@ class Acoustics(Component):
             vg, ag = [], []
             for h, s in ((h0, s0), (h1, s1), (h2, s2)):
                 w, x_b, R = h["w"], s["x_b"], h["R"]
-                v_g = h["v_g"] + (_cross(w, x_b) + s["v_rel"]) @ R.T
+                v_g = h["v_g"] - h["wind"] + (_cross(w, x_b) + s["v_rel"]) @ R.T
                 a_b = s["a_rel"] + 2 * _cross(w, s["v_rel"]) + _cross(w, _cross(w, x_b)) + _cross(w_dot, x_b)
                 vg.append(v_g)
                 ag.append(acc_veh + a_b @ R.T)

@@ -181,3 +181,38 @@ def test_state_rollback_reproduces_the_run():
         a.step(k * dt, dt)
         b.step(k * dt, dt)
     assert np.array_equal(a.pressure(), b.pressure())
+
+
+def test_wind_tunnel_equals_flight_through_still_air():
+    """Galilean check: a rotor flying at V through still air with observers riding along equals
+    the rotor fixed in a tunnel with the air blowing at -V past fixed microphones (medium =
+    'from_flight'), observers at the same places relative to the rotor."""
+    rel = [{"name": "a", "type": "point", "frame": "vehicle", "position_m": [6.0, 2.0, -2.0]},
+           {"name": "b", "type": "point", "frame": "vehicle", "position_m": [-3.0, 5.0, 1.0]}]
+    fixed = [{"name": "a", "position_m": [6.0, 2.0, -2.0]}, {"name": "b", "position_m": [-3.0, 5.0, 1.0]}]
+    flying = _make(observers=rel)
+    tunnel = _make(observers=fixed, medium="from_flight")
+    dt = 2 * np.pi / OMEGA / 360
+    for comp in (flying, tunnel):
+        comp.initialize(0.0)
+    for k in range(900):
+        t = k * dt + dt
+        _feed(flying, t)
+        _feed(tunnel, t)
+        tunnel["x_g"], tunnel["v_g"], tunnel["v_air_b"] = 0.0, 0.0, -V_G
+        flying.step(k * dt, dt)
+        tunnel.step(k * dt, dt)
+    a, b = flying.pressure("total"), tunnel.pressure("total")
+    n = min(a.shape[1], b.shape[1])
+    sel = slice(n // 2, n)
+    assert np.ptp(b[:, sel]) > 0
+    assert np.max(np.abs(a[:, sel] - b[:, sel])) < 1e-9 * np.ptp(b[:, sel])
+    # and the tunnel with still air (the default) is a different, hovering-like field
+    still = _make(observers=fixed)
+    still.initialize(0.0)
+    for k in range(900):
+        _feed(still, k * dt + dt)
+        still["x_g"], still["v_g"] = 0.0, 0.0
+        still.step(k * dt, dt)
+    c = still.pressure("total")
+    assert np.max(np.abs(c[:, sel] - b[:, sel])) > 0.05 * np.ptp(b[:, sel])
