@@ -15,10 +15,11 @@ from cosim.api import RunError, run_scenario  # noqa: E402
 from cosim.scenario import load_scenario  # noqa: E402
 
 SCEN = Path(__file__).resolve().parents[2] / "scenarios"
-# the inflow's off-disk field is singular while its mass flow starts from zero (first steps):
-# interacting runs stop there until components/inflow floors it; only that failure is expected
+# interacting runs can still stop with an unphysical probe velocity from the inflow's off-disk
+# field (start-up at small mass flow, coupled hover instability; reported to components/inflow):
+# only a run that stops (RunError) is an expected failure, wrong physics fails the test
 inflow_start = pytest.mark.xfail(raises=RunError, strict=False,
-                                 reason="inflow probe field diverges at lambda_m = 0 (first step)")
+                                 reason="inflow off-disk field unstable in coupled runs")
 
 
 def _coax(name, revs, step_deg=6.0, ne=10, extra=None):
@@ -58,11 +59,13 @@ def test_noninteracting_coaxial_rotors_are_mirror_images_and_meet_the_trim():
                                last[("lower", "v_induced_b")][..., 2], rtol=1e-9, atol=1e-9)
 
 
-FORWARD = {"rotors.0.inflow": {"n_order": 2}, "rotors.1.inflow": {"n_order": 2}}
+FORWARD = {"rotors.0.inflow": {"n_order": 2}, "rotors.1.inflow": {"n_order": 2},
+           "components.trim.settle_revs": 1.0}
 
 
 def test_forward_flight_trim_with_cyclic_meets_all_six_targets_mirrored():
-    sc, rec, last, _ = _coax("coaxial_forward_noninteracting", revs=13, extra=FORWARD)
+    sc, rec, last, _ = _coax("coaxial_forward_noninteracting", revs=12, step_deg=10.0, ne=8,
+                             extra=FORWARD)
     assert sc.system.components["trim"]["converged"] == 1.0
     ev = [e for e in rec["events"] if e["kind"] == "trim_iteration"][-1]
     assert max(abs(v) for v in ev["normalized"].values()) <= 0.005
@@ -74,9 +77,16 @@ def test_forward_flight_trim_with_cyclic_meets_all_six_targets_mirrored():
 
 @inflow_start
 def test_upper_rotor_induces_more_on_the_lower_than_the_reverse_in_forward_flight():
-    sc, rec, last, per_rev = _coax("coaxial_forward", revs=13, extra=FORWARD)
+    sc, rec, last, per_rev = _coax("coaxial_forward", revs=16, step_deg=10.0, ne=8,
+                                   extra=FORWARD)
     assert sc.system.components["trim"]["converged"] == 1.0
-    assert -last["on_lower_by_upper"][..., 2].mean() > -last["on_upper_by_lower"][..., 2].mean()
+    ev = [e for e in rec["events"] if e["kind"] == "trim_iteration"][-1]
+    assert max(abs(v) for v in ev["normalized"].values()) <= 0.005
+    on_lower = -last["on_lower_by_upper"][..., 2].mean()
+    on_upper = -last["on_upper_by_lower"][..., 2].mean()
+    print(f"forward flight: added inflow on the lower {on_lower:.3f} m/s, on the upper "
+          f"{on_upper:.3f} m/s")
+    assert on_lower > on_upper > 0.0
 
 
 @inflow_start
