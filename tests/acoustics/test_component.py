@@ -216,3 +216,27 @@ def test_wind_tunnel_equals_flight_through_still_air():
         still.step(k * dt, dt)
     c = still.pressure("total")
     assert np.max(np.abs(c[:, sel] - b[:, sel])) > 0.05 * np.ptp(b[:, sel])
+
+
+def test_periodic_loads_fourier_table_matches_streamed_time_varying_loads():
+    """Loads varying once per revolution, streamed step by step (load rate by differences) vs
+    the batch rotor with the same loads tabulated at 8 azimuths (Fourier interpolation, exact
+    derivative)."""
+    comp = _make(observers=OBS[:1])
+    dt = 2 * np.pi / OMEGA / 360
+    comp.initialize(0.0)
+    for k in range(1080):
+        t = k * dt + dt
+        _feed(comp, t)
+        psi = OMEGA * t + 2 * np.pi * np.arange(NB) / NB
+        comp["rot_f_fluid_b"] = comp["rot_f_fluid_b"] * (1 + 0.3 * np.cos(psi))[:, None, None]
+        comp.step(k * dt, dt)
+    t = comp.times()
+    table = LOADS[None] * (1 + 0.3 * np.cos(2 * np.pi * np.arange(8) / 8))[:, None, None]
+    tau = np.arange(-0.01, 1080 * dt + 0.02, dt / 4)
+    src = rotor_compact_sources(tau, omega=OMEGA, axis=[0, 0, 1], ref_dir=[1, 0, 0], n_blades=NB,
+                                radius=RADIUS, dr=DR, area=AREA, loads_b=table, hub0=HUB_B, v_hub=V_G)
+    ref = advanced_pressure(src, comp.observers().positions, t, 1.225, 340.0)[:, 1]
+    sel = t > t[-1] - 2 * np.pi / OMEGA
+    p = comp.pressure("loading")
+    assert np.max(np.abs(p[:, sel] - ref[:, sel])) < 3e-4 * np.ptp(ref[:, sel])
