@@ -87,3 +87,23 @@ def test_bad_rotor_geometry_is_a_scenario_error_with_its_key(edit, key, match):
     with pytest.raises(ScenarioError, match=match) as info:
         _expand("coaxial_hover", edit)
     assert info.value.key == key or (info.value.key or "").startswith(key)
+
+
+def test_acoustics_component_gets_each_rotors_sources_and_the_vehicle_state():
+    def add_acoustics(raw):
+        raw["components"]["noise"] = {"type": "acoustics", "rotors": {"upper": [3, 30]},
+                                      "observers": []}
+    c = set(_expand("coaxial_hover", add_acoustics).connections)
+    for v in ("x_elem_b", "v_elem_b", "a_elem_b", "f_fluid_b", "area_elem", "dr_elem",
+              "chord_elem", "theta_elem"):
+        assert (f"upper.{v}", f"noise.upper_{v}") in c
+        assert (f"lower.{v}", f"noise.lower_{v}") not in c
+    assert ("flight.R_gb", "noise.R_gb") in c
+
+
+def test_connections_written_by_hand_are_not_duplicated():
+    def hand_wired(raw):
+        raw["connections"] = [{"from": "flight.v_air_b", "to": "upper.v_air_b"}]
+    c = _expand("coaxial_hover", hand_wired).connections
+    assert ("flight.v_air_b", "upper.v_air_b") not in c
+    assert ("flight.v_air_b", "lower.v_air_b") in c
