@@ -142,7 +142,7 @@ class ActuatorDisk(InflowBase):
         if self.params.get("start_steady", True):
             self._guard(self.model.set_steady, self.tau)
         else:
-            self.model.reset_history()
+            self.model.reset_history(rest=True)
         self._write_probes()
         self._write_model_outputs()
 

@@ -89,7 +89,7 @@ class Inflow(InflowBase):
 
     def initialize(self, t0):
         self.model.t = 0.0
-        self.model.reset_history()
+        self.model.reset_history(rest=True)
         self._write_model_outputs()
 
     def step(self, t, dt):

@@ -122,35 +122,50 @@ def _coef_at(hist_t, hist, head, count, tq, si, out):
 
 
 @njit(cache=True)
-def _lifted(x, y, z, t, fwd, ex, ez, zlift, vconv, hist_t, hist, head, count, nb, mmax,
+def _segment(x, y, z, s1, t, sp, ex, ez, vconv, hist_t, hist, head, count, nb, mmax,
+             khat, imh, glt, glw, lu, lw, w):
+    """−∫₀^s₁ ∇Φ_p(x + s e, t − s/V) ds for pressure set sp, along a segment wholly above or
+    wholly below the plane (below: Φ_p odd in z, so ∇Φ_p(x, y, −z) = (−∂x, −∂y, ∂z)Φ_p(x, y, z)).
+    Gauss-Legendre in u, s = s₁u²; 12 nodes if the segment passes near the rim, else 6."""
+    p, pt, sdp, q, dq, val, gr, gz, gt, trig, cv, cg, cp, wk = w
+    lx = ly = lz = 0.0
+    dmin = 1e300
+    for j in range(9):
+        sj = s1 * (j / 8.0) ** 2
+        xj = x + sj * ex
+        zj = z + sj * ez
+        dmin = min(dmin, math.hypot(math.sqrt(xj * xj + y * y) - 1.0, zj))
+    nodes, weights = (lu, lw) if dmin < RIM_NEAR else (LIFT_U6, LIFT_W6)
+    for g in range(nodes.shape[0]):
+        s = s1 * nodes[g] * nodes[g]
+        # the pressure acted on the fluid now at x when it was at x + s e: time t − s/V
+        _coef_at(hist_t, hist, head, count, t - s / vconv, sp, cp)
+        zs = z + s * ez
+        cpsi, spsi = _basis(x + s * ex, y, abs(zs), nb, mmax, khat, imh, glt, glw,
+                            p, pt, sdp, q, dq, val, gr, gz, gt, trig, wk)
+        gx, gy, gzz = _contract(cp, cp, nb, mmax, cpsi, spsi, val, gr, gz, gt, trig, False)
+        if zs < 0.0:
+            gx, gy = -gx, -gy
+        f = 2.0 * s1 * nodes[g] * weights[g]
+        lx -= f * gx
+        ly -= f * gy
+        lz -= f * gzz
+    return lx, ly, lz
+
+
+@njit(cache=True)
+def _lifted(x, y, z, t, t_rest, fwd, ex, ez, zlift, vconv, hist_t, hist, head, count, nb, mmax,
             khat, imh, glt, glw, lu, lw, w):
-    """ℓ at a point with z ≥ 0 for the forward (fwd) or adjoint field at time t (module doc)."""
+    """ℓ at a point with z ≥ 0 for the forward (fwd) or adjoint field at time t (module doc).
+    If the fluid was at rest before t_rest, the characteristic starts at x + V(t − t_rest)e."""
     p, pt, sdp, q, dq, val, gr, gz, gt, trig, cv, cg, cp, wk = w
     sv, sg, sp = (0, 1, 4) if fwd else (2, 3, 5)
     lx = ly = lz = 0.0
     s1 = 0.0
     if z < zlift:
-        s1 = (zlift - z) / ez
-        # distance of the segment from the rim circle (r = 1, z = 0), sampled
-        dmin = 1e300
-        for j in range(9):
-            sj = s1 * (j / 8.0) ** 2
-            xj = x + sj * ex
-            zj = z + sj * ez
-            dj = math.hypot(math.sqrt(xj * xj + y * y) - 1.0, zj)
-            dmin = min(dmin, dj)
-        nodes, weights = (lu, lw) if dmin < RIM_NEAR else (LIFT_U6, LIFT_W6)
-        for g in range(nodes.shape[0]):
-            s = s1 * nodes[g] * nodes[g]
-            # the pressure acted on the fluid now at x when it was at x + s e: time t − s/V
-            _coef_at(hist_t, hist, head, count, t - s / vconv, sp, cp)
-            cpsi, spsi = _basis(x + s * ex, y, z + s * ez, nb, mmax, khat, imh, glt, glw,
-                                p, pt, sdp, q, dq, val, gr, gz, gt, trig, wk)
-            gx, gy, gzz = _contract(cp, cp, nb, mmax, cpsi, spsi, val, gr, gz, gt, trig, False)
-            f = 2.0 * s1 * nodes[g] * weights[g]
-            lx -= f * gx
-            ly -= f * gy
-            lz -= f * gzz
+        s1 = min((zlift - z) / ez, max(0.0, vconv * (t - t_rest)))
+        lx, ly, lz = _segment(x, y, z, s1, t, sp, ex, ez, vconv, hist_t, hist, head, count, nb,
+                              mmax, khat, imh, glt, glw, lu, lw, w)
     _coef_at(hist_t, hist, head, count, t - s1 / vconv, sv, cv)
     _coef_at(hist_t, hist, head, count, t - s1 / vconv, sg, cg)
     cpsi, spsi = _basis(x + s1 * ex, y, z + s1 * ez, nb, mmax, khat, imh, glt, glw,
@@ -160,11 +175,12 @@ def _lifted(x, y, z, t, fwd, ex, ez, zlift, vconv, hist_t, hist, head, count, nb
 
 
 @njit(cache=True)
-def field_kernel(pts, chi, vconv, t, zlift, hist_t, hist, head, count, nb, mmax,
+def field_kernel(pts, chi, vconv, t, t_rest, zlift, hist_t, hist, head, count, nb, mmax,
                  khat, imh, glt, glw, lu, lw, out):
     """ℓ at points pts[i, xyz] (W frame, /R) into out[i, xyz] (Peters' sign, /ΩR).
     hist[time, set, group, m, k] coefficient snapshots at times hist_t (ring buffer from head,
-    count entries); nb = highest basis index k; vconv = convection speed V (/ΩR)."""
+    count entries); nb = highest basis index k; vconv = convection speed V (/ΩR); t_rest: the
+    fluid was at rest before it (−inf: the oldest snapshot stands for all earlier times)."""
     ex = -math.sin(chi)
     ez = math.cos(chi)
     shp = (mmax + 2, nb + 2)
@@ -178,19 +194,26 @@ def field_kernel(pts, chi, vconv, t, zlift, hist_t, hist, head, count, nb, mmax,
             out[i, 0] = out[i, 1] = out[i, 2] = 0.0   # at infinity (NaN is rejected upstream)
             continue
         if z >= 0.0:
-            a, b, c = _lifted(x, y, z, t, True, ex, ez, zlift, vconv, hist_t, hist, head, count,
+            a, b, c = _lifted(x, y, z, t, t_rest, True, ex, ez, zlift, vconv, hist_t, hist, head, count,
                               nb, mmax, khat, imh, glt, glw, lu, lw, w)
         else:
             s0 = -z / ez
-            x0 = x + s0 * ex
-            td = t - s0 / vconv
-            a, b, c = _lifted(x0, y, 0.0, td, True, ex, ez, zlift, vconv, hist_t, hist, head,
-                              count, nb, mmax, khat, imh, glt, glw, lu, lw, w)
-            a2, b2, c2 = _lifted(-x0, -y, 0.0, td, False, ex, ez, zlift, vconv, hist_t, hist,
-                                 head, count, nb, mmax, khat, imh, glt, glw, lu, lw, w)
-            a3, b3, c3 = _lifted(-x, -y, -z, t, False, ex, ez, zlift, vconv, hist_t, hist, head,
-                                 count, nb, mmax, khat, imh, glt, glw, lu, lw, w)
-            a, b, c = a + a2 - a3, b + b2 - b3, c + c2 - c3
+            sa = vconv * (t - t_rest)
+            if sa < s0:
+                # the fluid at x was still below the plane at t_rest (the wake front has not
+                # reached it): only the pressure it met on x → x + sa e, integrated directly
+                a, b, c = _segment(x, y, z, sa, t, 4, ex, ez, vconv, hist_t, hist, head, count,
+                                   nb, mmax, khat, imh, glt, glw, lu, lw, w)
+            else:
+                a3, b3, c3 = _lifted(-x, -y, -z, t, t_rest, False, ex, ez, zlift, vconv, hist_t,
+                                     hist, head, count, nb, mmax, khat, imh, glt, glw, lu, lw, w)
+                x0 = x + s0 * ex
+                td = t - s0 / vconv
+                a, b, c = _lifted(x0, y, 0.0, td, t_rest, True, ex, ez, zlift, vconv, hist_t, hist,
+                                  head, count, nb, mmax, khat, imh, glt, glw, lu, lw, w)
+                a2, b2, c2 = _lifted(-x0, -y, 0.0, td, t_rest, False, ex, ez, zlift, vconv, hist_t,
+                                     hist, head, count, nb, mmax, khat, imh, glt, glw, lu, lw, w)
+                a, b, c = a + a2 - a3, b + b2 - b3, c + c2 - c3
         out[i, 0] = a
         out[i, 1] = b
         out[i, 2] = c
@@ -211,7 +234,8 @@ def field_lambda(model, pts_w: np.ndarray, zlift: float = 1.0,
     nb = model.kb - 1
     kh, imh = model_tables(model)
     out = np.empty_like(pts)
-    field_kernel(pts, model.chi, max(model.v_t, 1e-6), model.t, zlift, model.hist_t, model.hist,
+    field_kernel(pts, model.chi, max(model.v_t, 1e-6), model.t, model.t_rest, zlift,
+                 model.hist_t, model.hist,
                  model.hist_head, model.hist_count, nb, model.mmax, kh, imh, GL_T, GL_W,
                  lu, lw, out)
     return out

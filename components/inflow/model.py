@@ -116,7 +116,7 @@ class FiniteStateInflow:
         self.history_revs, self.history_size = float(history_revs), int(history_size)
         self.hist_t = np.zeros(self.history_size)
         self.hist = np.zeros((self.history_size, 6, 2, self.mmax + 1, self.kb))
-        self.hist_head, self.hist_count = 0, 0
+        self.hist_head, self.hist_count, self.t_rest = 0, 0, -math.inf
 
     # ---------------------------------------------------------------- set-up
     def _filter_weights(self, kind):
@@ -258,6 +258,14 @@ class FiniteStateInflow:
         x_ss uses the current V, so steady states are exact; Φ is rebuilt when V moves by more
         than V_REBUILD (2 %) or dt̄ or χ changes, so transient rates are within 2 %."""
         self.tau_hat = tuple(np.asarray(t, float) for t in tau_hat)
+        # zero-order hold: the snapshot at the start of the step carries the τ̂ held over it
+        # (not the single snapshot of a steady start: that one stands for the whole past)
+        if self.hist_count and not (self.hist_count == 1 and self.t_rest == -math.inf):
+            slot = (self.hist_head + self.hist_count - 1) % self.history_size
+            raw = self.__dict__.setdefault("_raw", {})
+            x_old = raw[slot][0] if slot in raw else self.x_all.copy()
+            raw[slot] = (x_old, tuple(t.copy() for t in self.tau_hat), self.v_t,
+                         self.v_m if self.mass_flow == "peters_he" else self.v_t)
         self._update_mass_flow(self.lambda_m_from_states())
         pr = self._prop
         if (pr is None or pr[0] != dt_bar or pr[1] != self._x_built or
@@ -352,7 +360,11 @@ class FiniteStateInflow:
             out[5, gi] = val @ (self.k_adj[gi] * p)
         return out.reshape(6, 2, self.mmax + 1, self.kb)
 
-    def reset_history(self):
+    def reset_history(self, rest: bool = False):
+        """Restart the ring buffer at the current state. rest=True: the fluid was at rest before
+        now (a start from zero states); otherwise the current state stands for all earlier
+        times (a start from the steady solution)."""
+        self.t_rest = self.t if rest else -math.inf
         self.hist_count, self.hist_head = 0, 0
         self.__dict__.get("_raw", {}).clear()
         self.push_history()

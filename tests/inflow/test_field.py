@@ -127,3 +127,25 @@ def test_below_disk_field_is_delayed_by_the_convection_time():
     steady = _disk(5, "elliptic")
     steady.set_steady(tau2)
     np.testing.assert_allclose(late, field_lambda(steady, pts)[:, 2], rtol=1e-6)
+
+
+def test_impulsive_start_accelerates_the_fluid_by_the_pressure_gradient():
+    """Loading switched on at t = 0 in fluid at rest: the linearised momentum equation gives
+    ℓ(x, t) → −t ∇Φ_τ̂(x) for small t (each particle has felt the pressure for time t), above
+    and below the disk, on and off the axis (Φ_τ̂ odd in z, continued below)."""
+    from components.inflow.field import model_tables
+    from components.inflow.reference import pressure_gradient
+    from components.inflow.special import GL_T, GL_W
+    m = FiniteStateInflow(6, mass_flow="uniform")
+    m.set_flow(0.0, 0.0)
+    m.reset_history(rest=True)
+    tau = m.tau_from_pressure(lambda r, p: 1.5 * CT * np.sqrt(1 - r ** 2) * (1 + 0.3 * r * np.cos(p)))
+    dt = 0.02
+    m.step(dt, tau)
+    pts = np.array([[0.0, 0.0, 0.5], [0.4, 0.3, 0.3], [0.0, 0.0, -0.5], [0.3, -0.2, -0.8], [1.5, 0.0, 0.2]])
+    lam = field_lambda(m, pts)
+    coef = m.coefficients()[4] * m.v_t          # τ̂ (set 4 is τ̂/V)
+    kh, imh = model_tables(m)
+    grad = np.empty_like(pts)
+    pressure_gradient(pts, np.ascontiguousarray(coef), m.kb - 1, m.mmax, kh, imh, GL_T, GL_W, grad)
+    np.testing.assert_allclose(lam, -dt * grad, rtol=0.02, atol=1e-3 * dt * np.abs(grad).max())

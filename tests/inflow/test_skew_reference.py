@@ -5,7 +5,7 @@ errors divided by the exact disk-centre value.
 
 Measured (N = 6 → 13; the shipped skew scenario uses N = 13):
   χ = 30°: above 1.8 % → 0.85 %, below 2.0 % → 0.95 %
-  χ = 60°: above 4.1 % → 1.7 %,  below 5.0 % → 2.65 %
+  χ = 60°: above 4.1 % → 1.7 %,  below 5.0 % → 2.6 %
 """
 import math
 
