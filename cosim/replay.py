@@ -86,8 +86,11 @@ def _dump_toml(d: dict, prefix: str = "") -> str:
     return "\n".join(x for x in lines if x is not None)
 
 
-def replay(log_path, live=(), patch_path=None, out_path=None, quiet=True, steps=None):
+def replay(log_path, live=(), patch_path=None, out_path=None, quiet=True, steps=None,
+           patch: dict | None = None):
     """Re-run ``log_path`` with the components in ``live`` running and the rest played back.
+
+    ``patch_path`` (a TOML file) or ``patch`` (a dict) is merged into the recorded scenario.
 
     Returns the System after the run. Raises :class:`ReplayError` naming missing or renamed
     variables when the log does not match the current software's declarations.
@@ -103,6 +106,8 @@ def replay(log_path, live=(), patch_path=None, out_path=None, quiet=True, steps=
             patch = tomllib.loads(Path(patch_path).read_text())
         except (OSError, tomllib.TOMLDecodeError) as exc:
             raise ReplayError(f"cannot read patch {patch_path}: {exc}") from None
+        text = _dump_toml(_merge(tomllib.loads(text), patch))
+    elif patch is not None:
         text = _dump_toml(_merge(tomllib.loads(text), patch))
     sc = load_scenario(text)
     system = sc.system

@@ -70,3 +70,39 @@ def register(subparsers):
     p.add_argument("-o", "--output", required=True, metavar="OUT.csv", help="output CSV file")
     p.set_defaults(func=_cmd_noise)
     return p
+
+
+def _cmd_noise_grid(args) -> int:
+    from cosim.replay import ReplayError
+    from .metrics import spl_max
+    from .split import split_noise
+    try:
+        res = split_noise(args.log, args.component, parts=args.parts, scheduler=args.scheduler,
+                          workers=args.workers)
+    except (ReplayError, AcousticsError) as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    total = res.total()
+    arrays = {"times_s": res.times, "positions_m": res.positions, "p_total_Pa": total,
+              "p_thickness_Pa": res.total("thickness"), "p_loading_Pa": res.total("loading")}
+    if res.times.size:
+        arrays["spl_max_dB"] = spl_max(total)
+    np.savez(args.output, **arrays)
+    peak = f", max SPL {arrays['spl_max_dB'].max():.1f} dB" if res.times.size else ""
+    print(f"{len(res.positions)} observers x {res.times.size} times in {args.parts} parts"
+          f"{peak} -> {args.output}")
+    return 0
+
+
+def register_grid(subparsers):
+    p = subparsers.add_parser(
+        "noise-grid", help="recompute a recorded run's noise on its observer grid, split "
+        "across Dask workers (the rotors are played back from the log)")
+    p.add_argument("log", metavar="LOG.mcap")
+    p.add_argument("--component", default="acoustics", help="acoustics component name")
+    p.add_argument("--parts", type=int, default=2, help="number of observer blocks (jobs)")
+    p.add_argument("--scheduler", help="Dask scheduler address, or 'serial'; default LocalCluster")
+    p.add_argument("--workers", type=int, help="LocalCluster workers (default: min(parts, 2))")
+    p.add_argument("-o", "--output", required=True, metavar="OUT.npz")
+    p.set_defaults(func=_cmd_noise_grid)
+    return p
