@@ -15,7 +15,12 @@ The pitch attitude that puts the flight path at angle gamma above the horizon, w
 Theta = alpha + asin(sin(gamma)/cos(beta)) (from the z_g component of R_gb v_b = V sin(gamma)).
 
 wind_tunnel: the model is fixed in G (x_g constant, v_g = 0) and the air moves past it;
-straight:    the vehicle moves at constant velocity through still air (plus an optional wind).
+straight:    the vehicle moves at constant velocity through still air (plus an optional wind);
+trajectory:  speed, flight-path angle and angle of attack vary in time, linearly between the
+             rows of ``trajectory`` (e.g. a decelerating approach); the position is the
+             integral of the velocity (Simpson's rule on each step, exact for a velocity
+             quadratic in time), the pitch rate is omega_b = (0, -dTheta/dt, 0) (a nose-up
+             rotation is about -y_b).
 """
 from __future__ import annotations
 
@@ -24,11 +29,24 @@ import math
 import numpy as np
 
 from cosim import Component, Variable
-from cosim.schema import Field, validate
+from cosim.schema import Field, ScenarioError, validate
 
 
 def _vec3(v):
     return None if (isinstance(v, list) and len(v) == 3) else "must be an array of 3 numbers"
+
+
+def _rows(v):
+    ok = (isinstance(v, list) and all(isinstance(r, list) and len(r) == 4 and
+                                      all(isinstance(x, (int, float)) for x in r) for r in v))
+    if not ok:
+        return ("must be a list of [t_s, speed_m_s, flight_path_deg, alpha_deg] rows, "
+                "e.g. [[0, 40, -6, 2], [30, 20, -6, 4]]")
+    if v and any(b[0] <= a[0] for a, b in zip(v, v[1:])):
+        return "the times t_s must increase from row to row"
+    if any(r[1] < 0 for r in v):
+        return "speeds must not be negative"
+    return None
 
 
 def rotation_gb(heading: float, pitch: float) -> np.ndarray:
@@ -59,8 +77,13 @@ class Flight(Component):
     """Vehicle position, velocity, attitude and rates for a trim point or a straight path."""
 
     params_schema = {
-        "mode": Field(str, default="wind_tunnel", choices=("wind_tunnel", "straight"),
-                      doc="wind_tunnel: fixed model, moving air; straight: constant-velocity path"),
+        "mode": Field(str, default="wind_tunnel", choices=("wind_tunnel", "straight",
+                                                            "trajectory"),
+                      doc="wind_tunnel: fixed model, moving air; straight: constant-velocity "
+                          "path; trajectory: time-varying speed and angles"),
+        "trajectory": Field(list, default=[], check=lambda v: _rows(v) if v else None,
+                            doc="[t_s, speed_m_s, flight_path_deg, alpha_deg] rows (mode "
+                                "trajectory), held constant outside their time range"),
         "speed": Field(float, unit="m/s", default=0.0, minimum=0.0,
                        doc="airspeed V (speed relative to the air)"),
         "alpha_deg": Field(float, default=0.0, minimum=-90.0, maximum=90.0,
@@ -81,9 +104,12 @@ class Flight(Component):
     def setup(self, params):
         p = self.p = validate(params, self.params_schema)
         if p["mode"] == "wind_tunnel" and any(p["wind_g"]):
-            from cosim.schema import ScenarioError
-            raise ScenarioError("wind_g is only used in mode 'straight'; in a wind tunnel the "
-                                "free stream is speed/alpha/sideslip", key="wind_g")
+            raise ScenarioError("wind_g is only used in modes 'straight' and 'trajectory'; in a "
+                                "wind tunnel the free stream is speed/alpha/sideslip",
+                                key="wind_g")
+        if (p["mode"] == "trajectory") != bool(p["trajectory"]):
+            raise ScenarioError("mode 'trajectory' needs the trajectory rows, and trajectory "
+                                "rows need mode = 'trajectory'", key="trajectory")
         return [
             Variable("x_g", "output", "m", (3,), "vehicle (body origin) position in G",
                      group="state", summary=True),
@@ -97,33 +123,51 @@ class Flight(Component):
                      summary=True),
         ]
 
-    def initialize(self, t0):
+    def _condition(self, t):
+        """(speed, alpha, gamma) at time t, in SI and radians."""
         p = self.p
-        alpha, beta = math.radians(p["alpha_deg"]), math.radians(p["sideslip_deg"])
-        gamma = math.radians(p["flight_path_deg"])
+        if p["mode"] != "trajectory":
+            return (p["speed"], math.radians(p["alpha_deg"]), math.radians(p["flight_path_deg"]))
+        rows = self._rows
+        return (float(np.interp(t, rows[:, 0], rows[:, 1])),
+                math.radians(float(np.interp(t, rows[:, 0], rows[:, 3]))),
+                math.radians(float(np.interp(t, rows[:, 0], rows[:, 2]))))
+
+    def _kinematics(self, t):
+        """R_gb, v_g, v_air_b and the pitch attitude at time t."""
+        p = self.p
+        speed, alpha, gamma = self._condition(t)
+        beta = math.radians(p["sideslip_deg"])
         try:
             pitch = pitch_for_path(alpha, beta, gamma)
         except ValueError as exc:
-            from cosim.schema import ScenarioError
             raise ScenarioError(str(exc), key="flight_path_deg") from None
-        self._R = rotation_gb(math.radians(p["heading_deg"]), pitch)
-        v_b = body_velocity(p["speed"], alpha, beta)
-        self._x0 = np.asarray(p["x0_g"], dtype=float)
-        self._t0 = t0
-        if p["mode"] == "wind_tunnel":
-            self._v_g = np.zeros(3)
-            self._v_air_b = -v_b
-        else:
-            self._v_g = self._R @ v_b + np.asarray(p["wind_g"], dtype=float)
-            self._v_air_b = -v_b
-        self["R_gb"] = self._R
-        self["v_g"] = self._v_g
-        self["omega_b"] = 0.0
-        self["v_air_b"] = self._v_air_b
-        self._write(t0)
+        R = rotation_gb(math.radians(p["heading_deg"]), pitch)
+        v_b = body_velocity(speed, alpha, beta)
+        v_g = np.zeros(3) if p["mode"] == "wind_tunnel" else R @ v_b + self._wind
+        return R, v_g, -v_b, pitch
 
     def _write(self, t):
-        self["x_g"] = self._x0 + self._v_g * (t - self._t0)
+        R, v_g, v_air_b, pitch = self._kinematics(t)
+        self["R_gb"] = R
+        self["v_g"] = v_g
+        self["v_air_b"] = v_air_b
+        if self.p["mode"] == "trajectory":
+            h = 1e-4 * max(1.0, self._rows[-1, 0] - self._rows[0, 0])
+            rate = (self._kinematics(t + h)[3] - self._kinematics(t - h)[3]) / (2 * h)
+            self["omega_b"] = [0.0, -rate, 0.0]
+        self["x_g"] = self._x
+
+    def initialize(self, t0):
+        p = self.p
+        self._rows = np.asarray(p["trajectory"], dtype=float) if p["trajectory"] else None
+        self._wind = np.asarray(p["wind_g"], dtype=float)
+        self._x = np.asarray(p["x0_g"], dtype=float).copy()
+        self["omega_b"] = 0.0
+        self._write(t0)
 
     def step(self, t, dt):
+        # Simpson's rule for the position (exact for constant or linear speed on a fixed path)
+        v0, vm, v1 = (self._kinematics(tt)[1] for tt in (t, t + dt / 2, t + dt))
+        self._x = self._x + dt / 6 * (v0 + 4 * vm + v1)
         self._write(t + dt)

@@ -63,3 +63,29 @@ def test_wind_does_not_change_the_airspeed_seen_by_the_vehicle():
 def test_bad_mode_is_named():
     with pytest.raises(ScenarioError, match="mode"):
         Flight("flight", mode="hover")
+
+
+def test_decelerating_approach_position_and_pitch_rate_are_exact():
+    rows = [[0.0, 40.0, -6.0, 2.0], [20.0, 10.0, -6.0, 8.0]]
+    f, xs = _run(100, 0.25, mode="trajectory", trajectory=rows, heading_deg=90.0,
+                 x0_g=[0.0, 0.0, 300.0])
+    t = 0.25 * np.arange(101)
+    gamma, heading = math.radians(-6.0), math.radians(90.0)
+    e_path = np.array([math.cos(gamma) * math.cos(heading), math.cos(gamma) * math.sin(heading),
+                       math.sin(gamma)])
+    # deceleration 30 m/s over 20 s, then the last row is held
+    dist = np.where(t <= 20.0, 40.0 * t - 0.75 * t ** 2, 500.0 + 10.0 * (t - 20.0))
+    np.testing.assert_allclose(xs, np.array([0.0, 0.0, 300.0]) + np.outer(dist, e_path),
+                               atol=1e-9)
+    assert np.linalg.norm(f["v_air_b"]) == pytest.approx(10.0, rel=1e-12)   # held after 20 s
+    g = Flight("g", mode="trajectory", trajectory=rows)
+    g.initialize(0.0)
+    g.step(0.0, 5.0)
+    # pitch = alpha + gamma rises by 6 deg in 20 s; nose-up is a rotation about -y_b
+    assert g["omega_b"][1] == pytest.approx(-math.radians(6.0) / 20.0, rel=1e-6)
+    assert np.linalg.norm(g["v_air_b"]) == pytest.approx(40.0 - 1.5 * 5.0, rel=1e-12)
+
+
+def test_trajectory_rows_must_be_increasing_in_time():
+    with pytest.raises(ScenarioError, match="increase"):
+        Flight("f", mode="trajectory", trajectory=[[0, 40, -6, 2], [0, 30, -6, 2]])
