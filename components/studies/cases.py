@@ -60,14 +60,18 @@ def config_of_scenario(raw: dict) -> Config | None:
     names = tuple(r.get("name") for r in raw.get("rotors", []))
     obs = [o.get("name", "") for o in raw.get("components", {}).get("acoustics", {})
            .get("observers", [])]
+    moving = any(float(t.get("speed", 0.0)) > 0 for t in raw.get("components", {}).values()
+                 if isinstance(t, dict) and t.get("type") == "flight")
     for c in CONFIGS.values():
+        if c.name == "coaxial_hover" and moving or c.name == "coaxial_forward" and not moving:
+            continue
         if names == c.rotors and any(o.startswith(c.observer_prefix + "_a") for o in obs):
             return c
     return None
 
 
 # ----- reduced resolution ("--quick", the tests) --------------------------------------------
-QUICK = {"step_deg": 4.0, "revolutions": 7.0, "n_elements": {"coaxial": 10, "main": 10, "tail": 8},
+QUICK = {"step_deg": 3.0, "revolutions": 7.0, "n_elements": {"coaxial": 10, "main": 10, "tail": 8},
          "n_az": 12, "n_r": 4}
 
 

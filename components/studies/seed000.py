@@ -18,6 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from .cases import CASES, CONFIGS, Case, quick_overrides
+from .tomlout import dumps
 
 # One BLAS/numba thread per worker process: the inflow's small matrix exponentials are ~250x
 # slower with OpenBLAS's thread pool on a loaded 2-core machine (measured: 8 ms vs 0.03 ms for a
@@ -30,17 +31,33 @@ SINGLE_THREAD_ENV = {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_N
 RUN_ORDER = ("coaxial_forward", "main_tail", "coaxial_hover")
 
 
+def scenario_source(case: Case, quick: bool) -> str:
+    """The scenario file's path, or for ``quick`` the TOML text of the reduced variant: the
+    text is what the log stores, so a quick log describes the quick run (run_scenario's
+    ``overrides`` are not reflected in the scenario a log stores)."""
+    if not quick:
+        return str(case.path)
+    raw = tomllib.loads(case.path.read_text())
+    for dotted, value in quick_overrides(case, raw).items():
+        node = raw
+        keys = dotted.split(".")
+        for k in keys[:-1]:
+            node = node[int(k)] if isinstance(node, list) else node[k]
+        node[keys[-1]] = value
+    return (f"# {case.path.name} at the reduced (--quick) resolution, written by "
+            f"components/studies\n" + dumps(raw))
+
+
 def run_case(case: Case, out_dir: str, quick: bool) -> dict:
     """Run one case to <out_dir>/<case>.mcap; never raises (a failure is a row)."""
     from cosim.api import run_scenario
     log_path = str(Path(out_dir) / f"{case.name}.mcap")
     row = {"case": case.name, "config": case.config, "interacting": case.interacting,
            "log": log_path, "status": "ok", "error": ""}
-    raw = tomllib.loads(case.path.read_text())
-    overrides = quick_overrides(case, raw) if quick else None
+    source = scenario_source(case, quick)
     t0 = time.perf_counter()
     try:
-        system = run_scenario(str(case.path), log_path=log_path, overrides=overrides)
+        system = run_scenario(source, log_path=log_path)
         row["steps"] = int(system.master.step_index)
     except Exception as exc:      # reported in the table; the other cases go on
         row["status"], row["error"] = "failed", f"{type(exc).__name__}: {exc}".splitlines()[0][:400]

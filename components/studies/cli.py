@@ -1,0 +1,54 @@
+"""`cosim study seed000 [-o DIR] [--quick] [--workers N]` and `cosim report LOG... -o DIR`."""
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+
+def _cmd_study(args) -> int:
+    from .seed000 import run_study
+    out = Path(args.output)
+    print(f"seed 000 study ({'quick' if args.quick else 'full'} resolution) -> {out}")
+    runs, spl = run_study(out, quick=args.quick, workers=args.workers)
+    failed = [r for r in runs if r["status"] != "ok"]
+    for row in spl:
+        if "delta_max_db" in row:
+            print(f"  {row['config']:16s} {row['rotor']:6s} max SPL {row['max_spl_isolated_db']:6.1f} -> "
+                  f"{row['max_spl_interacting_db']:6.1f} dB  ({row['delta_max_db']:+.2f} dB; paper "
+                  f"{row['paper_db'] or '-'})")
+    print(f"tables: {out / 'results.csv'}, {out / 'results.json'}; logs: {out}/*.mcap")
+    if args.report:
+        from .report import build_report
+        rep = build_report([r["log"] for r in runs if r["status"] == "ok"], out / "report")
+        print(f"report: {rep.dir / 'index.html'} ({len(rep.figures)} figures)")
+    return 1 if failed else 0
+
+
+def register_study(subparsers) -> None:
+    p = subparsers.add_parser("study", help="run a reproduction study (seed000: interaction noise)")
+    p.add_argument("name", choices=["seed000"], help="the study")
+    p.add_argument("-o", "--output", default="out/seed000", help="output folder")
+    p.add_argument("--quick", action="store_true",
+                   help="reduced resolution (the tests'): 3 deg steps, fewer elements and observers")
+    p.add_argument("--workers", type=int, default=None, help="processes (default: the cores)")
+    p.add_argument("--report", action="store_true", help="also write the HTML report")
+    p.set_defaults(func=_cmd_study)
+
+
+def _cmd_report(args) -> int:
+    from .report import build_report
+    missing = [p for p in args.logs if not Path(p).exists()]
+    if missing:
+        print(f"error: no such log: {', '.join(missing)}", file=sys.stderr)
+        return 2
+    rep = build_report(args.logs, args.output)
+    print(f"{rep.dir / 'index.html'}: {len(rep.figures)} figures"
+          + (f", {len(rep.missing)} missing (listed on the page)" if rep.missing else ""))
+    return 0
+
+
+def register_report(subparsers) -> None:
+    p = subparsers.add_parser("report", help="HTML report with seed 000 figures from MCAP logs")
+    p.add_argument("logs", nargs="+", metavar="LOG", help="MCAP logs (e.g. a study's *.mcap)")
+    p.add_argument("-o", "--output", required=True, help="output folder for index.html and PNGs")
+    p.set_defaults(func=_cmd_report)
