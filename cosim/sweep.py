@@ -4,7 +4,9 @@ run an independent job, one MCAP per job and one summary table for all.
     cosim sweep scenarios/demo.toml --set components.spring.stiffness=5,10 \
         --set components.controller.kp=10,20 -o out/sweep
 
-Keys are the scenario's TOML key paths, dotted. Jobs run on a ``dask.distributed.LocalCluster``
+Keys are the scenario's TOML key paths, dotted. Several keys that vary together are written
+``--set a,b=[1,10],[2,20]`` (one array per value, one entry per key): they are zipped, not
+crossed, e.g. a descent angle with the angle of attack that goes with it. Jobs run on a ``dask.distributed.LocalCluster``
 (one single-threaded worker process per core by default) or on any running scheduler given by
 address; ``--scheduler serial`` runs them in this process. A job that fails is reported in the
 table with its error while the others finish.
@@ -31,7 +33,7 @@ def parse_set(expr: str) -> tuple[str, list]:
         raise SweepError(f"--set {expr!r}: expected KEY=V1,V2,... (a dotted scenario key)")
     key, _, rhs = expr.partition("=")
     key = key.strip()
-    if not key or any(not p for p in key.split(".")):
+    if not key or any(not p for k in key.split(",") for p in k.strip().split(".")):
         raise SweepError(f"--set {expr!r}: {key!r} is not a dotted key path")
     values, depth, cur = [], 0, ""
     for ch in rhs:                       # split on commas outside brackets and quotes
@@ -68,15 +70,28 @@ class Job:
         return ", ".join(f"{k}={v}" for k, v in self.overrides.items())
 
 
+def _key_group(key: str, values: list, expr: str) -> tuple[list[str], list[tuple]]:
+    """Split ``a,b`` keys and check each value is an array with one entry per key."""
+    keys = [k.strip() for k in key.split(",")]
+    if len(keys) == 1:
+        return keys, [(v,) for v in values]
+    for v in values:
+        if not (isinstance(v, list) and len(v) == len(keys)):
+            raise SweepError(f"--set {expr!r}: keys {keys} vary together, so each value must be "
+                             f"an array of {len(keys)} entries like [1, 2]; got {v!r}")
+    return keys, [tuple(v) for v in values]
+
+
 def make_jobs(sets: list[str], out_dir) -> list[Job]:
-    parsed = [parse_set(s) for s in sets]
-    keys = [k for k, _ in parsed]
+    groups = [_key_group(*parse_set(s), s) for s in sets]
+    keys = [k for ks, _ in groups for k in ks]
     if len(set(keys)) != len(keys):
         raise SweepError(f"a key is given twice in --set: {keys}")
     out_dir = Path(out_dir)
     jobs = []
-    for i, combo in enumerate(itertools.product(*[v for _, v in parsed])):
-        jobs.append(Job(i, dict(zip(keys, combo)), str(out_dir / f"job{i:04d}.mcap")))
+    for i, combo in enumerate(itertools.product(*[vals for _, vals in groups])):
+        flat = [x for part in combo for x in part]
+        jobs.append(Job(i, dict(zip(keys, flat)), str(out_dir / f"job{i:04d}.mcap")))
     return jobs
 
 
@@ -89,8 +104,11 @@ def run_job(scenario_path: str, job: Job, steps=None, revolutions=None) -> dict:
            "status": "ok", "error": "", "log": job.log_path}
     t0 = time.perf_counter()
     try:
-        run_scenario(scenario_path, overrides=job.overrides, log_path=job.log_path,
-                     steps=steps, revolutions=revolutions, quiet=True)
+        system = run_scenario(scenario_path, overrides=job.overrides, log_path=job.log_path,
+                              steps=steps, revolutions=revolutions, quiet=True)
+        for name, comp in system.components.items():   # e.g. the acoustics' max dBA
+            if callable(getattr(comp, "metrics", None)):
+                row.update({f"{name}.{k}": v for k, v in comp.metrics().items()})
         for comp, vars_ in summarize(read_log(job.log_path)).items():
             for name, s in vars_.items():
                 if isinstance(s["last"], float):

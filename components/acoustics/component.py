@@ -346,3 +346,23 @@ class Acoustics(Component):
     def observers(self):
         """The :class:`observers.ObserverSet` (positions at t0, groups and grid shapes)."""
         return self.obs
+
+    def metrics(self) -> dict:
+        """Key noise figures of the run for summary tables (``cosim sweep``): over the last half
+        of the final observer times (the first half holds the start-up transient), the largest
+        OASPL (dB), A-weighted level (dBA) and max-pressure SPL (dB) over all observers, and the
+        direction of the loudest dBA observer (azimuth from x toward y, elevation from the x-y
+        plane, degrees, of its position in its frame: B for vehicle observers, G for ground)."""
+        from .metrics import oaspl, oaspl_dba, spl_max
+        t = self.times()
+        if t.size < 8:
+            return {}
+        keep = slice(t.size // 2, t.size)
+        p = self.pressure()[:, keep]
+        dba, db, spl = oaspl_dba(p, self.gdt), oaspl(p), spl_max(p)
+        k = int(np.argmax(dba))
+        x, y, z = self.obs.positions[k]
+        return {"max_dBA": float(dba[k]), "max_dBA_observer": self.obs.names()[k],
+                "max_dBA_azimuth_deg": float(np.degrees(np.arctan2(y, x))),
+                "max_dBA_elevation_deg": float(np.degrees(np.arctan2(z, np.hypot(x, y)))),
+                "max_OASPL_dB": float(db.max()), "max_SPL_dB": float(spl.max())}

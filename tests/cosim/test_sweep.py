@@ -40,3 +40,12 @@ def test_a_failing_job_is_reported_while_the_others_finish(tmp_path):
     assert [r["status"] for r in rows] == ["ok", "failed"]
     assert "components.spring.stiffness" in rows[1]["error"] and "must be >= 0" in rows[1]["error"]
     assert rows[0]["mass.x.last"] > 0
+
+
+def test_keys_that_vary_together_are_zipped_not_crossed():
+    jobs = make_jobs(["a.b,c.d=[1,2],[3,4]", "e=5,6"], "/tmp")
+    assert [j.overrides for j in jobs] == [
+        {"a.b": 1, "c.d": 2, "e": 5}, {"a.b": 1, "c.d": 2, "e": 6},
+        {"a.b": 3, "c.d": 4, "e": 5}, {"a.b": 3, "c.d": 4, "e": 6}]
+    with pytest.raises(SweepError, match="each value must be an array of 2 entries"):
+        make_jobs(["a.b,c.d=[1,2],3"], "/tmp")
