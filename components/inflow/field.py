@@ -122,11 +122,13 @@ def _coef_at(hist_t, hist, head, count, tq, si, out):
 
 
 @njit(cache=True)
-def _segment(x, y, z, s1, t, sp, ex, ez, vconv, hist_t, hist, head, count, nb, mmax,
+def _segment(x, y, z, s1, t, sp, ex, ez, vconv, vmode, hist_t, hist, head, count, nb, mmax,
              khat, imh, glt, glw, lu, lw, w):
     """−∫₀^s₁ ∇Φ_p(x + s e, t − s/V) ds for pressure set sp, along a segment wholly above or
     wholly below the plane (below: Φ_p odd in z, so ∇Φ_p(x, y, −z) = (−∂x, −∂y, ∂z)Φ_p(x, y, z)).
-    Gauss-Legendre in u, s = s₁u²; 12 nodes if the segment passes near the rim, else 6."""
+    Gauss-Legendre in u, s = s₁u²; 12 nodes if the segment passes near the rim, else 6.
+    The history holds τ̂; Φ_p = Σ (τ̂/V) Φ uses today's mass flow (V_T for (0,1), vmode for the
+    rest), the same V as the convection speed of the characteristic."""
     p, pt, sdp, q, dq, val, gr, gz, gt, trig, cv, cg, cp, wk = w
     lx = ly = lz = 0.0
     dmin = 1e300
@@ -140,6 +142,11 @@ def _segment(x, y, z, s1, t, sp, ex, ez, vconv, hist_t, hist, head, count, nb, m
         s = s1 * nodes[g] * nodes[g]
         # the pressure acted on the fluid now at x when it was at x + s e: time t − s/V
         _coef_at(hist_t, hist, head, count, t - s / vconv, sp, cp)
+        for gg in range(cp.shape[0]):
+            for mm in range(cp.shape[1]):
+                for kk in range(cp.shape[2]):
+                    cp[gg, mm, kk] /= vmode
+        cp[0, 0, 1] *= vmode / vconv
         zs = z + s * ez
         cpsi, spsi = _basis(x + s * ex, y, abs(zs), nb, mmax, khat, imh, glt, glw,
                             p, pt, sdp, q, dq, val, gr, gz, gt, trig, wk)
@@ -154,7 +161,7 @@ def _segment(x, y, z, s1, t, sp, ex, ez, vconv, hist_t, hist, head, count, nb, m
 
 
 @njit(cache=True)
-def _lifted(x, y, z, t, t_rest, fwd, ex, ez, zlift, vconv, hist_t, hist, head, count, nb, mmax,
+def _lifted(x, y, z, t, t_rest, fwd, ex, ez, zlift, vconv, vmode, hist_t, hist, head, count, nb, mmax,
             khat, imh, glt, glw, lu, lw, w):
     """ℓ at a point with z ≥ 0 for the forward (fwd) or adjoint field at time t (module doc).
     If the fluid was at rest before t_rest, the characteristic starts at x + V(t − t_rest)e."""
@@ -164,7 +171,7 @@ def _lifted(x, y, z, t, t_rest, fwd, ex, ez, zlift, vconv, hist_t, hist, head, c
     s1 = 0.0
     if z < zlift:
         s1 = min((zlift - z) / ez, max(0.0, vconv * (t - t_rest)))
-        lx, ly, lz = _segment(x, y, z, s1, t, sp, ex, ez, vconv, hist_t, hist, head, count, nb,
+        lx, ly, lz = _segment(x, y, z, s1, t, sp, ex, ez, vconv, vmode, hist_t, hist, head, count, nb,
                               mmax, khat, imh, glt, glw, lu, lw, w)
     _coef_at(hist_t, hist, head, count, t - s1 / vconv, sv, cv)
     _coef_at(hist_t, hist, head, count, t - s1 / vconv, sg, cg)
@@ -175,11 +182,12 @@ def _lifted(x, y, z, t, t_rest, fwd, ex, ez, zlift, vconv, hist_t, hist, head, c
 
 
 @njit(cache=True)
-def field_kernel(pts, chi, vconv, t, t_rest, zlift, hist_t, hist, head, count, nb, mmax,
+def field_kernel(pts, chi, vconv, vmode, t, t_rest, zlift, hist_t, hist, head, count, nb, mmax,
                  khat, imh, glt, glw, lu, lw, out):
     """ℓ at points pts[i, xyz] (W frame, /R) into out[i, xyz] (Peters' sign, /ΩR).
     hist[time, set, group, m, k] coefficient snapshots at times hist_t (ring buffer from head,
-    count entries); nb = highest basis index k; vconv = convection speed V (/ΩR); t_rest: the
+    count entries); nb = highest basis index k; vconv = convection speed V_T (/ΩR), vmode = mass
+    flow of the other pressure modes; t_rest: the
     fluid was at rest before it (−inf: the oldest snapshot stands for all earlier times)."""
     ex = -math.sin(chi)
     ez = math.cos(chi)
@@ -194,7 +202,7 @@ def field_kernel(pts, chi, vconv, t, t_rest, zlift, hist_t, hist, head, count, n
             out[i, 0] = out[i, 1] = out[i, 2] = 0.0   # at infinity (NaN is rejected upstream)
             continue
         if z >= 0.0:
-            a, b, c = _lifted(x, y, z, t, t_rest, True, ex, ez, zlift, vconv, hist_t, hist, head, count,
+            a, b, c = _lifted(x, y, z, t, t_rest, True, ex, ez, zlift, vconv, vmode, hist_t, hist, head, count,
                               nb, mmax, khat, imh, glt, glw, lu, lw, w)
         else:
             s0 = -z / ez
@@ -202,16 +210,16 @@ def field_kernel(pts, chi, vconv, t, t_rest, zlift, hist_t, hist, head, count, n
             if sa < s0:
                 # the fluid at x was still below the plane at t_rest (the wake front has not
                 # reached it): only the pressure it met on x → x + sa e, integrated directly
-                a, b, c = _segment(x, y, z, sa, t, 4, ex, ez, vconv, hist_t, hist, head, count,
+                a, b, c = _segment(x, y, z, sa, t, 4, ex, ez, vconv, vmode, hist_t, hist, head, count,
                                    nb, mmax, khat, imh, glt, glw, lu, lw, w)
             else:
-                a3, b3, c3 = _lifted(-x, -y, -z, t, t_rest, False, ex, ez, zlift, vconv, hist_t,
+                a3, b3, c3 = _lifted(-x, -y, -z, t, t_rest, False, ex, ez, zlift, vconv, vmode, hist_t,
                                      hist, head, count, nb, mmax, khat, imh, glt, glw, lu, lw, w)
                 x0 = x + s0 * ex
                 td = t - s0 / vconv
-                a, b, c = _lifted(x0, y, 0.0, td, t_rest, True, ex, ez, zlift, vconv, hist_t, hist,
+                a, b, c = _lifted(x0, y, 0.0, td, t_rest, True, ex, ez, zlift, vconv, vmode, hist_t, hist,
                                   head, count, nb, mmax, khat, imh, glt, glw, lu, lw, w)
-                a2, b2, c2 = _lifted(-x0, -y, 0.0, td, t_rest, False, ex, ez, zlift, vconv, hist_t,
+                a2, b2, c2 = _lifted(-x0, -y, 0.0, td, t_rest, False, ex, ez, zlift, vconv, vmode, hist_t,
                                      hist, head, count, nb, mmax, khat, imh, glt, glw, lu, lw, w)
                 a, b, c = a + a2 - a3, b + b2 - b3, c + c2 - c3
         out[i, 0] = a
@@ -234,7 +242,9 @@ def field_lambda(model, pts_w: np.ndarray, zlift: float = 1.0,
     nb = model.kb - 1
     kh, imh = model_tables(model)
     out = np.empty_like(pts)
-    field_kernel(pts, model.chi, max(model.v_t, 1e-6), model.t, model.t_rest, zlift,
+    vt = max(model.v_t, 1e-6)
+    vm = max(model.v_m, 1e-6) if model.mass_flow == "peters_he" else vt
+    field_kernel(pts, model.chi, vt, vm, model.t, model.t_rest, zlift,
                  model.hist_t, model.hist,
                  model.hist_head, model.hist_count, nb, model.mmax, kh, imh, GL_T, GL_W,
                  lu, lw, out)

@@ -20,6 +20,7 @@ from .special import pbar_table
 
 CHI_MAX = math.radians(89.0)   # skew cap: the Fei mapping s₀ = −z/cos χ needs cos χ > 0
 V_FLOOR = 1e-6                 # mass-flow floor (zero thrust in still air)
+WINDMILL_LIMIT = 0.01          # λ_f + λ_m below −0.01 (upward flow, 1 % of tip speed): error
 LOADING_FILTERS = ("half_last", "none")
 MASS_FLOWS = ("peters_he", "uniform")
 
@@ -223,7 +224,9 @@ class FiniteStateInflow:
 
     def _update_mass_flow(self, lambda_m):
         lam = self.lambda_f + lambda_m
-        if lam < -1e-12 and self.chi_override is None:
+        # a slightly negative λ (start-up transients, zero thrust in slow descent) is treated as
+        # λ = 0; a real upward flow through the disk is outside the model
+        if lam < -WINDMILL_LIMIT and self.chi_override is None:
             raise InflowRangeError(
                 f"reverse flow through the disk (lambda_f + lambda_m = {lam:.4g} < 0): the windmill/"
                 "vortex-ring state is outside the finite-state wake model")
@@ -322,8 +325,8 @@ class FiniteStateInflow:
 
     def coefficients(self, x_all=None, tau_hat=None, v_t=None, v_m=None) -> np.ndarray:
         """Field coefficients now, layout [set, group, m, k] (group 0 cos, 1 sin); sets:
-        0 a (value, v_z), 1 Ψ-combined a (gradient), 2 Δ, 3 Ψ-combined Δ, 4 p = τ̂/V (pressure
-        potential of the linearised momentum equation), 5 K p (adjoint pressure)."""
+        0 a (value, v_z), 1 Ψ-combined a (gradient), 2 Δ, 3 Ψ-combined Δ, 4 τ̂ (pressure
+        potential, divided by V where it is used), 5 K τ̂ (adjoint pressure)."""
         out = np.zeros((6, 2, (self.mmax + 1) * self.kb))
         if not hasattr(self, "_place"):
             self._place = []
@@ -348,10 +351,7 @@ class FiniteStateInflow:
             val, grad = self._place[gi]
             a = x_all[o[2 + gi]:o[3 + gi]]
             delta = self.e_adj[gi] @ a
-            v = np.full(g.size, v_m)
-            if gi == 0:
-                v[self.i01] = v_t
-            p = tau_hat[gi] / v
+            p = tau_hat[gi]
             out[0, gi] = val @ a
             out[1, gi] = grad @ a
             out[2, gi] = val @ delta

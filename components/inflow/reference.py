@@ -43,9 +43,9 @@ def pressure_gradient(pts, coef, nb, mmax, khat, imh, glt, glw, out):
 
 def exact_field(model, pts_w, epsabs: float = 1e-10, epsrel: float = 1e-8) -> np.ndarray:
     """ℓ (Peters' sign, /ΩR) of the steady pressure field of ``model`` (its current τ̂ and V;
-    build it with mass_flow="uniform") at pts_w[i, xyz] (W frame, /R)."""
+    build it with mass_flow="uniform", one V) at pts_w[i, xyz] (W frame, /R)."""
     model.sync_history()
-    coef = np.ascontiguousarray(model.coefficients()[4])
+    coef = np.ascontiguousarray(model.coefficients()[4] / model.v_t)   # τ̂/V (uniform V)
     kh, imh = model_tables(model)
     nb, mmax = model.kb - 1, model.mmax
     chi = model.chi

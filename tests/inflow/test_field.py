@@ -118,15 +118,16 @@ def test_below_disk_field_is_delayed_by_the_convection_time():
     for _ in range(5):
         m.step(0.05, tau2)            # t̄ = 0.25 ≪ h/V = 3/0.063 ≈ 47
     early = field_lambda(m, pts)[:, 2]
-    # the centre responds, the far wake not yet (its disk term is delayed)
-    assert abs(early[1] - old[1]) > 1e-3 * old[1]
-    assert abs(early[0] - old[0]) < 0.1 * abs(early[1] - old[1])   # no delay: 2x the centre change
+    steady = _disk(5, "elliptic")
+    steady.set_steady(tau2)
+    new = field_lambda(steady, pts)[:, 2]
+    # far below, the wake has not yet brought the new loading: < 10 % of the change a
+    # quasi-steady (undelayed) model would already show (the change is ≈ 0.41 of the old value)
+    assert abs(early[0] - old[0]) < 0.1 * abs(new[0] - old[0])
     for _ in range(400):
         m.step(0.5, tau2)
     late = field_lambda(m, pts)[:, 2]
-    steady = _disk(5, "elliptic")
-    steady.set_steady(tau2)
-    np.testing.assert_allclose(late, field_lambda(steady, pts)[:, 2], rtol=1e-6)
+    np.testing.assert_allclose(late, new, rtol=1e-6)
 
 
 def test_impulsive_start_accelerates_the_fluid_by_the_pressure_gradient():
@@ -144,7 +145,7 @@ def test_impulsive_start_accelerates_the_fluid_by_the_pressure_gradient():
     m.step(dt, tau)
     pts = np.array([[0.0, 0.0, 0.5], [0.4, 0.3, 0.3], [0.0, 0.0, -0.5], [0.3, -0.2, -0.8], [1.5, 0.0, 0.2]])
     lam = field_lambda(m, pts)
-    coef = m.coefficients()[4] * m.v_t          # τ̂ (set 4 is τ̂/V)
+    coef = m.coefficients()[4]                  # τ̂
     kh, imh = model_tables(m)
     grad = np.empty_like(pts)
     pressure_gradient(pts, np.ascontiguousarray(coef), m.kb - 1, m.mmax, kh, imh, GL_T, GL_W, grad)
