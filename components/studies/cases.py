@@ -71,7 +71,7 @@ def config_of_scenario(raw: dict) -> Config | None:
 
 
 # ----- reduced resolution ("--quick", the tests) --------------------------------------------
-QUICK = {"step_deg": 3.0, "revolutions": 7.0, "n_elements": {"coaxial": 10, "main": 10, "tail": 8},
+QUICK = {"step_deg": 3.0, "revolutions": 8.0, "n_elements": {"coaxial": 10, "main": 10, "tail": 8},
          "n_az": 12, "n_r": 4}
 
 
@@ -94,7 +94,7 @@ def quick_overrides(case: Case, raw: dict) -> dict:
     revolutions and observers; geometry, flight, trim targets unchanged."""
     q = QUICK
     ov = {"run.step_deg": q["step_deg"], "run.revolutions": q["revolutions"],
-          "components.trim.settle_revs": 1.0}
+          "components.trim.settle_revs": 3.0}
     shapes = {}
     for i, r in enumerate(raw["rotors"]):
         n = q["n_elements"]["tail" if r["name"] == "tail" else

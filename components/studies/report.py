@@ -10,7 +10,7 @@ from __future__ import annotations
 import html
 from pathlib import Path
 
-import numpy as np
+from cosim.log import LogError
 
 from . import figures
 from .analysis import (MissingSignal, azimuthal_velocity, inflow_over_disk, load_run, max_spl,
@@ -150,7 +150,7 @@ def build_report(log_paths, out_dir) -> Report:
     for p in log_paths:
         try:
             r = load_run(p)
-        except (MissingSignal, OSError, ValueError) as exc:
+        except (MissingSignal, LogError, OSError, ValueError) as exc:
             rep.missing.append(str(exc))
             continue
         (runs if r.config is not None else unknown).append(r)

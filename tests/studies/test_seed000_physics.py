@@ -1,0 +1,82 @@
+"""Seed 000 §4 facts, checked on the reduced-resolution study (conftest.quick_study)."""
+import numpy as np
+import pytest
+
+from components.studies.analysis import (azimuthal_velocity, inflow_over_disk, max_spl,
+                                         polar_map, trim_summary)
+from components.studies.cases import CONFIGS
+
+AXISYMMETRY_DB = 1.0     # allowed spread of the hover max-SPL map over azimuth at any radius
+
+
+def _row(spl, config, rotor):
+    return next(r for r in spl if r["config"] == config and r["rotor"] == rotor)
+
+
+def _map(run, rotor, prefix):
+    return polar_map(run, max_spl(run, f"{rotor}_p_total"), prefix)[2]
+
+
+@pytest.mark.parametrize("config", list(CONFIGS))
+def test_interaction_makes_the_observer_plane_louder(quick_study, config):
+    """Seed 000 §4.2-4.3: the interacting case has the higher max SPL on the observer plane."""
+    row = _row(quick_study["spl"], config, "total")
+    assert row["max_spl_interacting_db"] > row["max_spl_isolated_db"], row
+
+
+@pytest.mark.parametrize("config", ["coaxial_hover", "coaxial_forward"])
+def test_upper_rotor_induces_more_inflow_on_the_lower_than_the_lower_on_the_upper(quick_runs, config):
+    """Seed 000 §4.2, Figs. 6-7: V_21 (upper on lower) exceeds V_12 (lower on upper)."""
+    extra = {}
+    for rotor in ("upper", "lower"):
+        a = inflow_over_disk(quick_runs[f"{config}_interacting"], rotor).value.mean()
+        b = inflow_over_disk(quick_runs[f"{config}_isolated"], rotor).value.mean()
+        extra[rotor] = a - b
+    assert extra["lower"] > extra["upper"] > 0, extra
+
+
+def test_forward_flight_interaction_changes_the_lower_rotor_more_than_the_upper(quick_runs):
+    """Seed 000 §4.2, Figs. 10-11: small change of the upper rotor's SPL distribution, a
+    considerable one for the lower rotor: the rms over the plane of the per-observer change."""
+    rms = {}
+    for rotor in ("upper", "lower"):
+        d = (_map(quick_runs["coaxial_forward_interacting"], rotor, "lower_plane")
+             - _map(quick_runs["coaxial_forward_isolated"], rotor, "lower_plane"))
+        rms[rotor] = float(np.sqrt(np.mean(d ** 2)))
+    assert rms["lower"] > rms["upper"], rms
+
+
+@pytest.mark.parametrize("case", ["coaxial_hover_interacting", "coaxial_hover_isolated"])
+@pytest.mark.parametrize("rotor", ["upper", "lower"])
+def test_coaxial_hover_spl_map_is_axisymmetric(quick_runs, case, rotor):
+    """Seed 000 §4.2, Figs. 8-9: the hover maps are axisymmetric, interacting or not."""
+    m = _map(quick_runs[case], rotor, "lower_plane")        # [azimuth, radius]
+    spread = m.max(axis=0) - m.min(axis=0)
+    assert spread.max() < AXISYMMETRY_DB, spread
+
+
+@pytest.mark.parametrize("config", ["coaxial_hover", "coaxial_forward"])
+def test_coaxial_cases_are_trimmed_to_the_same_total_thrust(quick_runs, config):
+    """Seed 000 §4.2: the interacting total thrust equals the non-interacting one (within 3 %:
+    at the reduced resolution the trim makes one update, after 3 revolutions of settling)."""
+    tot = {}
+    for kind in ("interacting", "isolated"):
+        s = trim_summary(quick_runs[f"{config}_{kind}"])
+        tot[kind] = s["thrust_upper_N"] + s["thrust_lower_N"]
+    assert tot["interacting"] == pytest.approx(tot["isolated"], rel=0.03), tot
+
+
+def test_tail_rotor_is_trimmed_to_the_same_thrust_with_and_without_the_main_rotor_wake(quick_runs):
+    """Seed 000 §4.3: both cases "trimmed individually to achieve equal tail rotor thrust"."""
+    a = trim_summary(quick_runs["main_tail_interacting"])["thrust_tail_N"]
+    b = trim_summary(quick_runs["main_tail_isolated"])["thrust_tail_N"]
+    assert a == pytest.approx(b, rel=0.05)
+
+
+def test_main_rotor_wake_changes_the_tail_rotor_in_plane_azimuthal_velocity(quick_runs):
+    """Seed 000 §4.3, Fig. 12: the wake's dominant components lie in the tail-rotor plane; the
+    azimuthal one differs with and without interaction (by more than 0.5 m/s rms here)."""
+    a = azimuthal_velocity(quick_runs["main_tail_interacting"], "tail").value
+    b = azimuthal_velocity(quick_runs["main_tail_isolated"], "tail").value
+    assert a.shape == b.shape
+    assert np.sqrt(np.mean((a - b) ** 2)) > 0.5
