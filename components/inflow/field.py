@@ -122,6 +122,45 @@ def _coef_at(hist_t, hist, head, count, tq, si, out):
 
 
 @njit(cache=True)
+def _cum_at(hist_t, hist, head, count, tq, si, g, m, k):
+    """Running integral C(t) of set si − 2 (stored in set si) at time tq for entry [g, m, k],
+    linear between snapshots and continued with the end values outside the buffer."""
+    size = hist_t.shape[0]
+    last = (head + count - 1) % size
+    if tq >= hist_t[last]:
+        return hist[last, si, g, m, k] + (tq - hist_t[last]) * hist[last, si - 2, g, m, k]
+    if tq <= hist_t[head]:
+        return hist[head, si, g, m, k] - (hist_t[head] - tq) * hist[head, si - 2, g, m, k]
+    lo, hi = 0, count - 1
+    while hi - lo > 1:
+        mid = (lo + hi) // 2
+        if hist_t[(head + mid) % size] <= tq:
+            lo = mid
+        else:
+            hi = mid
+    i0 = (head + lo) % size
+    i1 = (head + hi) % size
+    w = (tq - hist_t[i0]) / (hist_t[i1] - hist_t[i0])
+    return (1.0 - w) * hist[i0, si, g, m, k] + w * hist[i1, si, g, m, k]
+
+
+@njit(cache=True)
+def _coef_avg(hist_t, hist, head, count, ta, tb, si, out):
+    """Time average of pressure set si over [ta, tb] from the running integrals (set si + 2):
+    the delayed pressure of a quadrature cell. A rotating blade-passage pattern, which the cell
+    cannot resolve, averages out instead of being aliased."""
+    if tb - ta < 1e-9 or count == 1:
+        _coef_at(hist_t, hist, head, count, 0.5 * (ta + tb), si, out)
+        return
+    inv = 1.0 / (tb - ta)
+    for g in range(out.shape[0]):
+        for m in range(out.shape[1]):
+            for k in range(m, out.shape[2]):
+                out[g, m, k] = (_cum_at(hist_t, hist, head, count, tb, si + 2, g, m, k) -
+                                _cum_at(hist_t, hist, head, count, ta, si + 2, g, m, k)) * inv
+
+
+@njit(cache=True)
 def _segment(x, y, z, s1, t, sp, ex, ez, vconv, vmode, hist_t, hist, head, count, nb, mmax,
              khat, imh, glt, glw, lu, lw, w):
     """−∫₀^s₁ ∇Φ_p(x + s e, t − s/V) ds for pressure set sp, along a segment wholly above or
@@ -138,10 +177,15 @@ def _segment(x, y, z, s1, t, sp, ex, ez, vconv, vmode, hist_t, hist, head, count
         zj = z + sj * ez
         dmin = min(dmin, math.hypot(math.sqrt(xj * xj + y * y) - 1.0, zj))
     nodes, weights = (lu, lw) if dmin < RIM_NEAR else (LIFT_U6, LIFT_W6)
+    ub = 0.0
     for g in range(nodes.shape[0]):
         s = s1 * nodes[g] * nodes[g]
-        # the pressure acted on the fluid now at x when it was at x + s e: time t − s/V
-        _coef_at(hist_t, hist, head, count, t - s / vconv, sp, cp)
+        # the pressure acted on the fluid now at x when it was at x + s e, at t − s/V: averaged
+        # over the node's cell (product integration; the geometry varies slowly along it)
+        s_lo = s1 * ub * ub
+        ub += weights[g]
+        s_hi = s1 * ub * ub
+        _coef_avg(hist_t, hist, head, count, t - s_hi / vconv, t - s_lo / vconv, sp, cp)
         for gg in range(cp.shape[0]):
             for mm in range(cp.shape[1]):
                 for kk in range(cp.shape[2]):

@@ -116,7 +116,9 @@ class FiniteStateInflow:
         self.t = 0.0
         self.history_revs, self.history_size = float(history_revs), int(history_size)
         self.hist_t = np.zeros(self.history_size)
-        self.hist = np.zeros((self.history_size, 6, 2, self.mmax + 1, self.kb))
+        # sets 0-5 as coefficients(); 6, 7: running time integrals of sets 4, 5 (cell averages
+        # of the delayed pressure, field.py)
+        self.hist = np.zeros((self.history_size, 8, 2, self.mmax + 1, self.kb))
         self.hist_head, self.hist_count, self.t_rest = 0, 0, -math.inf
 
     # ---------------------------------------------------------------- set-up
@@ -395,7 +397,20 @@ class FiniteStateInflow:
         raw = self.__dict__.get("_raw")
         if raw:
             for slot, (x, tau, vt, vm) in raw.items():
-                self.hist[slot] = self.coefficients(x, tau, vt, vm)
+                self.hist[slot, :6] = self.coefficients(x, tau, vt, vm)
+            # running integrals ∫ τ̂ dt̄ (trapezoid) in chronological order from the first
+            # rewritten slot (rewritten slots are always the newest ones)
+            size = self.history_size
+            order = [(self.hist_head + i) % size for i in range(self.hist_count)]
+            first = min(order.index(sl) for sl in raw)
+            for i in range(first, len(order)):
+                sl = order[i]
+                if i == 0:
+                    self.hist[sl, 6:] = 0.0
+                else:
+                    pv = order[i - 1]
+                    dt = self.hist_t[sl] - self.hist_t[pv]
+                    self.hist[sl, 6:] = self.hist[pv, 6:] + 0.5 * dt * (self.hist[pv, 4:6] + self.hist[sl, 4:6])
             raw.clear()
 
 
