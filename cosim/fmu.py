@@ -454,8 +454,8 @@ class FmuComponent(Component):
                     pass   # terminate must not hide the first error
             self._saved_states.clear()
             try:
-                # fmi2FreeInstance only: fmpy's freeInstance() would also dlclose the library, and
-                # unloading a pythonfmu binary while Python runs crashes the interpreter later
+                # not fmpy's freeInstance(), which also dlcloses: pythonfmu's binary cannot be
+                # unloaded (fmus/slave/pythonfmu_exit.py)
                 fmu.fmi2FreeInstance(fmu.component)
             except Exception:
                 pass

@@ -143,7 +143,8 @@ def build_fmu(type_name: str, params: dict, out_dir, name: str | None = None, *,
         spec_file = tmp / "component.json"
         spec_file.write_text(json.dumps(spec, indent=1))
         raw = FmuBuilder.build_FMU(SLAVE_SCRIPT, dest=tmp / "raw.fmu",
-                                   project_files=[spec_file] + _bundled_packages(cls),
+                                   project_files=[spec_file, SLAVE_SCRIPT.parent / "pythonfmu_exit.py"]
+                                   + _bundled_packages(cls),
                                    canGetAndSetFMUstate=True, canSerializeFMUstate=True)
         partial = out_dir / f".{name}.fmu.partial"
         with zipfile.ZipFile(raw) as src, zipfile.ZipFile(partial, "w", zipfile.ZIP_DEFLATED) as dst:

@@ -82,10 +82,21 @@ class RotorcosimSlave(Fmi2Slave):
         self.refs = []           # value reference -> ("param", key, index, kind) | ("var", name, flat index)
         self.plans = {}          # tuple of value references -> _plan
         self.component = self._make_component(self.params)
+        self._disarm_exit_bug()
         self._register_params()
         self._register_component_variables()
 
     # ----- construction ---------------------------------------------------------------------
+    def _disarm_exit_bug(self):
+        """pythonfmu 0.7 corrupts the heap at process exit (see pythonfmu_exit.py)."""
+        import platform
+        if platform.system() != "Linux" or platform.machine() not in ("x86_64", "AMD64"):
+            return
+        from pythonfmu_exit import disarm_at_exit
+        binary = Path(self.resources).parent / "binaries" / "linux64" / f"{self.modelName}.so"
+        if binary.is_file():
+            disarm_at_exit(binary)
+
     def _make_component(self, params):
         module_name, class_name = self.spec["class"].split(":")
         cls = getattr(importlib.import_module(module_name), class_name)
