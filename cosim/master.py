@@ -114,6 +114,8 @@ class Master:
                 component=comp.name, t=self.t, step=self.step_index + 1) from exc
 
     def _check_finite(self, comp) -> None:
+        if getattr(comp, "outputs_checked", False):   # e.g. a player of recorded, checked values
+            return
         for v in comp.variables:
             if v.causality != "output":
                 continue

@@ -56,6 +56,9 @@ def _varint(n: int) -> bytes:
             return bytes(out)
 
 
+_TAGS = [_varint(((3 + i) << 3) | 2) for i in range(512)]   # key bytes of fields 3, 4, ...
+
+
 def encode(t: float, step: int, arrays: list[np.ndarray]) -> bytes:
     """Wire bytes for one sample: time, step, then each array as a packed repeated double."""
     parts = [b"\x09", struct.pack("<d", t), b"\x10", _varint(int(step))]
@@ -63,7 +66,7 @@ def encode(t: float, step: int, arrays: list[np.ndarray]) -> bytes:
         raw = np.ascontiguousarray(a, dtype="<f8").tobytes()
         if not raw:
             continue
-        parts.append(_varint(((3 + i) << 3) | 2))
+        parts.append(_TAGS[i] if i < len(_TAGS) else _varint(((3 + i) << 3) | 2))
         parts.append(_varint(len(raw)))
         parts.append(raw)
     return b"".join(parts)

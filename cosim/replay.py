@@ -27,6 +27,7 @@ class Player(Component):
     """Plays back one component's recorded outputs; declares the same variables."""
 
     _not_state = Component._not_state + ("_recorded", "_template_vars")
+    outputs_checked = True      # the recorded outputs passed the master's finite check already
 
     def __init__(self, name: str, variables, recorded: dict[str, np.ndarray]):
         self._template_vars = list(variables)

@@ -273,10 +273,11 @@ class Acoustics(Component):
         kernel(kind, float(tau), *soa, np.ascontiguousarray(s1, dtype=float),
                     np.ascontiguousarray(s2, dtype=float), xo, uo, float(tau),
                     self.rho0, self.c0, tw, pw, self.count, self.t0, self.gdt, acc.shape[2], acc, status)
-        try:
-            raise_status(status, f"{self.name} rotor {r} at t = {tau:.6g} s", self.obs.names())
-        except AcousticsError as exc:
-            raise ComponentError(str(exc)) from None
+        if status[:, 0].any():     # names only for the message: building them costs per step
+            try:
+                raise_status(status, f"{self.name} rotor {r} at t = {tau:.6g} s", self.obs.names())
+            except AcousticsError as exc:
+                raise ComponentError(str(exc)) from None
         return tw[:, :, 2].min(axis=1) if self.count >= 3 else np.full(no, -np.inf)
 
     def delay_for(self, dt):
