@@ -94,3 +94,17 @@ def test_fmu_brings_its_own_rotorcosim_code(example_fmus, tmp_path):
     p = EXAMPLES["mass"]
     assert float(out[0]) == pytest.approx(p["x0"] + p["v0"] * 0.1 + 0.5 / p["mass"] * 0.01, rel=1e-12)
     assert out[1].endswith(os.path.join("resources", "cosim", "__init__.py"))
+
+
+def test_exit_workaround_finds_pythonfmus_static_state_like_nm(tmp_path):
+    import shutil
+    import subprocess
+    from pathlib import Path
+    import pythonfmu
+    from fmus.slave.pythonfmu_exit import SYMBOL, symbol_offset
+    if shutil.which("nm") is None:
+        pytest.skip("no nm (binutils) to compare with")
+    binary = Path(pythonfmu.__file__).parent / "resources/binaries/linux64/libpythonfmu-export.so"
+    listing = subprocess.run(["nm", str(binary)], capture_output=True, text=True, check=True).stdout
+    (line,) = [l for l in listing.splitlines() if l.endswith(" " + SYMBOL.decode())]
+    assert symbol_offset(binary.read_bytes(), SYMBOL) == int(line.split()[0], 16)
