@@ -47,6 +47,8 @@ COMMON_SCHEMA = {
                     doc="probe sets {name = [n_blades, n_elements]} of other rotors' elements"),
     "z_lift": Field(float, default=1.0, minimum=0.0,
                     doc="near-plane lift height / R (exact pressure integral below it)"),
+    "below": Field(str, default="characteristic", choices=("characteristic", "fei"),
+                   doc="field below the disk: characteristic integral or Fei's adjoint"),
     "loading_filter": Field(str, default="half_last", choices=("half_last", "none"),
                             doc="filter of the highest polynomial of the loading"),
 }
@@ -119,7 +121,8 @@ class InflowBase(Component):
             raise ValueError(f"field point {bad} is NaN: {pts[bad]}; give finite coordinates")
         out = np.zeros_like(pts)
         finite = np.isfinite(pts).all(axis=1)      # points at infinity: no induced velocity
-        lam = field_lambda(self.model, self._to_wind(pts[finite]), zlift=self.z_lift)
+        lam = field_lambda(self.model, self._to_wind(pts[finite]), zlift=self.z_lift,
+                           below=self.params.get("below", "characteristic"))
         out[finite] = -self._from_wind(lam) * self.omega_r
         return out
 

@@ -15,10 +15,14 @@ in u, s = s₁u², which removes the 1/√s behaviour of ∇Φ_p at the rim; the
 from the ring buffer, so a loading switched on at t = 0 acts only on fluid that has met it). This is the
 blending near the disk: it is exact in steady flow, continuous through the plane, and moves every
 series evaluation to z ≥ z_lift where Morillo's series converges fast.
-Below (z < 0), Fei (seed 000 §2; INFLOW-APPENDIX.md §8), with x₀ = x + s₀e on the plane,
-s₀ = −z/cos χ, τ_ε = s₀/V:
-    ℓ(x, t) = ℓ(x₀, t−τ_ε) + ℓ_adj(−x₀, t−τ_ε) − ℓ_adj(−x, t)
-each term evaluated (lifted) above the plane; delayed coefficients come from the ring buffer.
+Below (z < 0), with x₀ = x + s₀e on the plane, s₀ = −z/cos χ, τ_ε = s₀/V, two methods:
+- "fei" (seed 000 §2; INFLOW-APPENDIX.md §8), quasi-steady adjoint states Δ:
+      ℓ(x, t) = ℓ(x₀, t−τ_ε) + ℓ_adj(−x₀, t−τ_ε) − ℓ_adj(−x, t);
+- "characteristic" (default): the same steady identity before Fei's reflection,
+      ℓ(x, t) = ℓ(x₀, t−τ_ε) − ∫₀^s₀ ∇Φ_p(x + se, t − s/V) ds   (Φ_p odd in z below the plane),
+  which needs no adjoint and stays right for rotating blade loads, where the quasi-steady adjoint
+  does not (measured: erratic ±5 λ_m 0.2R below a 3-bladed rotor with "fei", smooth here).
+Each term is evaluated (lifted) above the plane; delayed coefficients come from the ring buffer.
 """
 from __future__ import annotations
 
@@ -162,10 +166,12 @@ def _coef_avg(hist_t, hist, head, count, ta, tb, si, out):
 
 @njit(cache=True)
 def _segment(x, y, z, s1, t, sp, ex, ez, vconv, vmode, hist_t, hist, head, count, nb, mmax,
-             khat, imh, glt, glw, lu, lw, w):
+             khat, imh, glt, glw, lu, lw, w, reverse=False):
     """−∫₀^s₁ ∇Φ_p(x + s e, t − s/V) ds for pressure set sp, along a segment wholly above or
     wholly below the plane (below: Φ_p odd in z, so ∇Φ_p(x, y, −z) = (−∂x, −∂y, ∂z)Φ_p(x, y, z)).
-    Gauss-Legendre in u, s = s₁u²; 12 nodes if the segment passes near the rim, else 6.
+    Gauss-Legendre in u, s = s₁u² (reverse: s = s₁(1 − u²), nodes crowded at the far end, where
+    a line from below meets the plane, possibly at the rim); 12 nodes if the segment passes near
+    the rim or is reversed (below the plane), else 6.
     The history holds τ̂; Φ_p = Σ (τ̂/V) Φ uses today's mass flow (V_T for (0,1), vmode for the
     rest), the same V as the convection speed of the characteristic."""
     p, pt, sdp, q, dq, val, gr, gz, gt, trig, cv, cg, cp, wk = w
@@ -176,7 +182,7 @@ def _segment(x, y, z, s1, t, sp, ex, ez, vconv, vmode, hist_t, hist, head, count
         xj = x + sj * ex
         zj = z + sj * ez
         dmin = min(dmin, math.hypot(math.sqrt(xj * xj + y * y) - 1.0, zj))
-    nodes, weights = (lu, lw) if dmin < RIM_NEAR else (LIFT_U6, LIFT_W6)
+    nodes, weights = (lu, lw) if (dmin < RIM_NEAR or reverse) else (LIFT_U6, LIFT_W6)
     ub = 0.0
     for g in range(nodes.shape[0]):
         s = s1 * nodes[g] * nodes[g]
@@ -185,6 +191,8 @@ def _segment(x, y, z, s1, t, sp, ex, ez, vconv, vmode, hist_t, hist, head, count
         s_lo = s1 * ub * ub
         ub += weights[g]
         s_hi = s1 * ub * ub
+        if reverse:
+            s, s_lo, s_hi = s1 - s, s1 - s_hi, s1 - s_lo
         _coef_avg(hist_t, hist, head, count, t - s_hi / vconv, t - s_lo / vconv, sp, cp)
         for gg in range(cp.shape[0]):
             for mm in range(cp.shape[1]):
@@ -226,13 +234,15 @@ def _lifted(x, y, z, t, t_rest, fwd, ex, ez, zlift, vconv, vmode, hist_t, hist, 
 
 
 @njit(cache=True)
-def field_kernel(pts, chi, vconv, vmode, t, t_rest, zlift, hist_t, hist, head, count, nb, mmax,
+def field_kernel(pts, chi, vconv, vmode, t, t_rest, zlift, below, hist_t, hist, head, count, nb, mmax,
                  khat, imh, glt, glw, lu, lw, out):
     """ℓ at points pts[i, xyz] (W frame, /R) into out[i, xyz] (Peters' sign, /ΩR).
     hist[time, set, group, m, k] coefficient snapshots at times hist_t (ring buffer from head,
     count entries); nb = highest basis index k; vconv = convection speed V_T (/ΩR), vmode = mass
     flow of the other pressure modes; t_rest: the
-    fluid was at rest before it (−inf: the oldest snapshot stands for all earlier times)."""
+    fluid was at rest before it (−inf: the oldest snapshot stands for all earlier times);
+    below = 0: Fei's adjoint formula; 1: the characteristic (the disk-plane value at the foot of
+    the free-stream line, delayed, plus the delayed pressure integral below the plane)."""
     ex = -math.sin(chi)
     ez = math.cos(chi)
     shp = (mmax + 2, nb + 2)
@@ -251,7 +261,23 @@ def field_kernel(pts, chi, vconv, vmode, t, t_rest, zlift, hist_t, hist, head, c
         else:
             s0 = -z / ez
             sa = vconv * (t - t_rest)
-            if sa < s0:
+            if below == 1 and sa >= s0:
+                x0 = x + s0 * ex
+                a, b, c = _lifted(x0, y, 0.0, t - s0 / vconv, t_rest, True, ex, ez, zlift, vconv,
+                                  vmode, hist_t, hist, head, count, nb, mmax, khat, imh, glt, glw,
+                                  lu, lw, w)
+                # near part (last 2R, nodes crowded at the plane) and far part, separately
+                sf = max(0.0, s0 - 2.0)
+                a2, b2, c2 = _segment(x + sf * ex, y, z + sf * ez, s0 - sf, t - sf / vconv, 4, ex,
+                                      ez, vconv, vmode, hist_t, hist, head, count, nb, mmax, khat,
+                                      imh, glt, glw, lu, lw, w, True)
+                a, b, c = a + a2, b + b2, c + c2
+                if sf > 0.0:
+                    a2, b2, c2 = _segment(x, y, z, sf, t, 4, ex, ez, vconv, vmode, hist_t, hist,
+                                          head, count, nb, mmax, khat, imh, glt, glw, lu, lw,
+                                          w, True)
+                    a, b, c = a + a2, b + b2, c + c2
+            elif sa < s0:
                 # the fluid at x was still below the plane at t_rest (the wake front has not
                 # reached it): only the pressure it met on x → x + sa e, integrated directly
                 a, b, c = _segment(x, y, z, sa, t, 4, ex, ez, vconv, vmode, hist_t, hist, head, count,
@@ -272,7 +298,7 @@ def field_kernel(pts, chi, vconv, vmode, t, t_rest, zlift, hist_t, hist, head, c
 
 
 def field_lambda(model, pts_w: np.ndarray, zlift: float = 1.0,
-                 n_lift: int | None = None) -> np.ndarray:
+                 n_lift: int | None = None, below: str = "characteristic") -> np.ndarray:
     """ℓ (Peters' sign, /ΩR) of ``model`` (a FiniteStateInflow) at points pts_w[i, xyz]
     (W frame, /R). NaN points raise; points at infinity give 0."""
     pts = np.ascontiguousarray(np.asarray(pts_w, float).reshape(-1, 3))
@@ -288,7 +314,9 @@ def field_lambda(model, pts_w: np.ndarray, zlift: float = 1.0,
     out = np.empty_like(pts)
     vt = max(model.v_t, 1e-6)
     vm = max(model.v_m, 1e-6) if model.mass_flow == "peters_he" else vt
-    field_kernel(pts, model.chi, vt, vm, model.t, model.t_rest, zlift,
+    if below not in ("fei", "characteristic"):
+        raise ValueError(f"below must be 'fei' or 'characteristic', got {below!r}")
+    field_kernel(pts, model.chi, vt, vm, model.t, model.t_rest, zlift, 0 if below == "fei" else 1,
                  model.hist_t, model.hist,
                  model.hist_head, model.hist_count, nb, model.mmax, kh, imh, GL_T, GL_W,
                  lu, lw, out)

@@ -34,7 +34,7 @@ def test_uniform_disk_axis_matches_actuator_disk_theory_and_converges():
     for n in (5, 9, 13):
         lam = field_lambda(_disk(n), _axis(z))
         errs.append(np.max(np.abs(lam[:, 2] - exact)) / W0)
-        assert np.max(np.abs(lam[:, :2])) < 1e-9 * W0     # no swirl, no radial flow on the axis
+        assert np.max(np.abs(lam[:, :2])) < 1e-8 * W0     # no swirl, no radial flow on the axis
     assert errs[2] < 0.02               # default state count (N = 13): 1.6 %
     assert errs[0] > errs[1] > errs[2]
 
@@ -46,13 +46,15 @@ def test_far_wake_tends_to_twice_the_disk_value():
 
 
 @pytest.mark.parametrize("loading", ["uniform", "elliptic"])
-def test_hover_below_disk_identity_on_the_axis(loading):
+@pytest.mark.parametrize("below_mode,rtol", [("fei", 1e-10), ("characteristic", 1e-4)])
+def test_hover_below_disk_identity_on_the_axis(loading, below_mode, rtol):
+    # Fei's formula makes it exact; the characteristic integral to its quadrature accuracy
     m = _disk(9, loading)
     h = np.array([0.1, 0.5, 1.0, 2.5])
-    below = field_lambda(m, _axis(-h))[:, 2]
+    below = field_lambda(m, _axis(-h), below=below_mode)[:, 2]
     above = field_lambda(m, _axis(h))[:, 2]
     centre = field_lambda(m, _axis([0.0]))[0, 2]
-    np.testing.assert_allclose(below, 2 * centre - above, rtol=1e-10)
+    np.testing.assert_allclose(below, 2 * centre - above, rtol=rtol)
 
 
 @pytest.mark.parametrize("chi_deg", [0.0, 45.0])

@@ -3,9 +3,10 @@ independent exact steady field (quadrature of the linearised momentum equation a
 free-stream line, components/inflow/reference.py). Elliptic loading, all three components,
 errors divided by the exact disk-centre value.
 
-Measured (N = 6 → 13; the shipped skew scenario uses N = 13):
-  χ = 30°: above 1.8 % → 0.85 %, below 2.0 % → 0.95 %
-  χ = 60°: above 4.1 % → 1.7 %,  below 5.0 % → 2.6 %
+Measured (N = 6 → 13; the shipped skew scenario uses N = 13), below: characteristic / Fei:
+  χ = 30°: above 1.8 % → 0.85 %, below 1.7 % → 0.76 % / 2.0 % → 0.95 %
+  χ = 45°: above 3.2 % → 1.4 %,  below 2.0 % → 0.84 % / 2.2 % → 1.1 %
+  χ = 60°: above 4.1 % → 1.7 %,  below 2.4 % → 1.9 %  / 5.0 % → 2.6 %
 """
 import math
 
@@ -31,15 +32,16 @@ def _model(n, chi):
     return m
 
 
+@pytest.mark.parametrize("below_mode", ["characteristic", "fei"])
 @pytest.mark.parametrize("chi_deg", [30.0, 60.0])
-def test_skewed_field_matches_exact_linear_theory_above_and_below(chi_deg):
+def test_skewed_field_matches_exact_linear_theory_above_and_below(chi_deg, below_mode):
     chi = math.radians(chi_deg)
     pts = np.vstack([[0, 0, 0], ABOVE, BELOW])
     ref = exact_field(_model(6, chi), pts)
     centre, ref = ref[0, 2], ref[1:]
     errs = {}
     for n in (6, 13):
-        err = np.max(np.abs(field_lambda(_model(n, chi), pts[1:]) - ref), axis=1) / centre
+        err = np.max(np.abs(field_lambda(_model(n, chi), pts[1:], below=below_mode) - ref), axis=1) / centre
         errs[n] = err[:len(ABOVE)].max(), err[len(ABOVE):].max()
     assert errs[13][0] < 0.02 and errs[13][1] < 0.06
     assert errs[13][0] < errs[6][0] and errs[13][1] < errs[6][1]
