@@ -121,7 +121,7 @@ def main(argv=None):
     near = np.column_stack([rng.uniform(-1.5, 1.5, n), rng.uniform(-1.5, 1.5, n), rng.uniform(0.0, 1.0, n)])
     below = np.column_stack([rng.uniform(-1.5, 1.5, n), rng.uniform(-1.5, 1.5, n), rng.uniform(-2.0, 0.0, n)])
     for label, pts in (("above, z >= z_lift (series)", far), ("above, 0 <= z < z_lift (lift)", near),
-                       ("below (Fei + lift)", below)):
+                       ("below (characteristic + lift)", below)):
         rate = _rate(lambda: field_lambda(m, pts), n)
         print(f"field, numba kernel, {label:32s}: {rate:12.3e} points/s")
     rate_np = _rate(lambda: numpy_vz_above(m, far), n)
