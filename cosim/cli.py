@@ -27,7 +27,7 @@ from .schema import ScenarioError
 
 def _cmd_run(args) -> int:
     from .api import RunError, find_scenario, run_scenario
-    from .summary import print_summary, summarize
+    from .summary import print_summary, summarize_all
     from .log import read_log
     src = find_scenario(args.scenario)
     out = Path(args.output) if args.output else Path("out") / f"{Path(str(src)).stem}.mcap"
@@ -43,7 +43,7 @@ def _cmd_run(args) -> int:
         return 130
     if not args.quiet:
         print(f"log written: {out}")
-        print_summary(summarize(read_log(out)))
+        print_summary(summarize_all(read_log(out)))
     return 0
 
 
@@ -96,8 +96,8 @@ def _cmd_export(args) -> int:
 
 def _cmd_summary(args) -> int:
     from .log import read_log
-    from .summary import print_summary, summarize
-    s = summarize(read_log(args.log))
+    from .summary import print_summary, summarize_all
+    s = summarize_all(read_log(args.log))
     if args.json:
         print(json.dumps(s, indent=1))
     else:

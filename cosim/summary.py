@@ -25,10 +25,33 @@ def summarize(log) -> dict:
     return out
 
 
+def summarize_all(log) -> dict:
+    """:func:`summarize` plus what component packages add (entry point group
+    ``rotorcosim.summaries``: ``fn(log) -> dict``, e.g. rotor thrust, power, figure of merit and the
+    trim state); a key that is also a component's name is merged into that component's entry."""
+    from importlib.metadata import entry_points
+    out = summarize(log)
+    for ep in entry_points(group="rotorcosim.summaries"):
+        try:
+            extra = ep.load()(log)
+        except Exception as exc:  # a summary plugin must not hide the rest of the summary
+            out.setdefault("summary_errors", {})[ep.name] = f"{type(exc).__name__}: {exc}"
+            continue
+        for key, val in (extra or {}).items():
+            if isinstance(out.get(key), dict) and isinstance(val, dict):
+                out[key].update(val)
+            elif val not in ({}, None):
+                out[key] = val
+    return out
+
+
 def print_summary(summary: dict) -> None:
     for comp, vars_ in summary.items():
         print(f"{comp}:")
         for name, s in vars_.items():
+            if not (isinstance(s, dict) and "last" in s):   # a plugin's figure
+                print(f"  {name:24s} {_compact(s)}")
+                continue
             last, mean = s["last"], s["mean"]
             if isinstance(last, float):
                 print(f"  {name:24s} last {last:14.6g}   mean {mean:14.6g}  [{s['unit']}]")
@@ -36,3 +59,11 @@ def print_summary(summary: dict) -> None:
                 a = np.asarray(last)
                 print(f"  {name:24s} last shape {a.shape}, range {a.min():.6g} .. {a.max():.6g}"
                       f"  [{s['unit']}]")
+
+
+def _compact(v) -> str:
+    if isinstance(v, float):
+        return f"{v:.6g}"
+    if isinstance(v, dict):
+        return ", ".join(f"{k} {_compact(x)}" for k, x in v.items())
+    return str(v)

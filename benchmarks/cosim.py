@@ -1,0 +1,54 @@
+"""Co-simulation speed: coaxial forward flight with interaction, 2 x 3 blades x 40 elements,
+default inflow states, 1 deg steps, 10 revolutions (issue 4).
+
+    python benchmarks/cosim.py [--revs N] [--elements N]
+
+Prints the wall time, the simulated time and their ratio (target: >= 20x faster than real time
+in-process), with the time per component from the master's own stepping, and as a baseline in
+the same run the same system with the interaction switched off.
+"""
+import argparse
+import sys
+import time
+from collections import defaultdict
+from pathlib import Path
+
+# this file is named like the package: keep its folder off the import path
+sys.path = [s for s in sys.path if Path(s or ".").resolve() != Path(__file__).resolve().parent]
+
+from cosim.api import find_scenario, run_scenario
+from cosim.scenario import load_scenario
+
+p = argparse.ArgumentParser()
+p.add_argument("--revs", type=float, default=10.0)
+p.add_argument("--elements", type=int, default=40)
+p.add_argument("--scenario", default="coaxial_forward")
+args = p.parse_args()
+
+
+def timed_run(interacting: bool):
+    overrides = {"rotors.0.n_elements": args.elements, "rotors.1.n_elements": args.elements,
+                 "interactions.enabled": interacting}
+    sc = load_scenario(find_scenario(args.scenario), overrides=overrides)
+    per = defaultdict(float)
+    for comp in sc.system.components.values():      # time each component's step
+        step = comp.step
+
+        def wrapped(t, dt, _step=step, _name=comp.name):
+            t0 = time.perf_counter()
+            _step(t, dt)
+            per[_name] += time.perf_counter() - t0
+        comp.step = wrapped
+    n = sc.steps_for(revolutions=args.revs)
+    t0 = time.perf_counter()
+    system = run_scenario(None, scenario=sc, steps=n)
+    wall = time.perf_counter() - t0
+    return wall, system.master.t, per
+
+
+for interacting in (False, True):
+    wall, sim, per = timed_run(interacting)
+    label = "interacting    " if interacting else "non-interacting"
+    print(f"{label}: {args.revs:g} revs, {sim:.3f} s simulated in {wall:.2f} s wall: "
+          f"{sim / wall:.1f}x real time (target >= 20x)")
+    print("    " + ", ".join(f"{k} {v:.2f} s" for k, v in sorted(per.items(), key=lambda x: -x[1])))
