@@ -106,15 +106,22 @@ def gamma_matrix(g: Group) -> np.ndarray:
     return out
 
 
+def skew_factors(kind: str, r: np.ndarray, m: np.ndarray, x: float) -> np.ndarray:
+    """:func:`skew_factor` for all pairs of the integer arrays ``r`` (rows) and ``m`` (columns)
+    at once: [row, column]. Built per step while χ changes, so it is vectorized."""
+    r, m = np.asarray(r)[:, None], np.asarray(m)[None, :]
+    sign = np.where(np.minimum(r, m) % 2 == 0, 1.0, -1.0)
+    near, far = x ** np.abs(m - r).astype(float), x ** (m + r).astype(float)
+    if kind == "cos":
+        return np.where(r == 0, x ** np.broadcast_to(m, near.shape).astype(float), near + sign * far)
+    return near - sign * far
+
+
 def l_matrix(g: Group, x: float, gamma: np.ndarray | None = None) -> np.ndarray:
     """L̃ (Morillo, all states) or, for a group of odd states only, Peters-He's L^c / L^s.
     x = X = tan(χ/2) ≥ 0."""
     gamma = gamma_matrix(g) if gamma is None else gamma
-    f = np.empty_like(gamma)
-    for i in range(g.size):
-        for k in range(g.size):
-            f[i, k] = skew_factor(g.kind, int(g.m[i]), int(g.m[k]), x)
-    return f * gamma
+    return skew_factors(g.kind, g.m, g.m, float(x)) * gamma
 
 
 def mass_matrix(g: Group, gamma: np.ndarray | None = None) -> np.ndarray:
