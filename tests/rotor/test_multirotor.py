@@ -95,7 +95,7 @@ def test_forward_flight_trim_with_cyclic_meets_all_six_targets_mirrored():
 
 @inflow_start
 def test_upper_rotor_induces_more_on_the_lower_than_the_reverse_in_forward_flight():
-    sc, rec, last, per_rev = _coax("coaxial_forward", revs=16, step_deg=10.0, ne=8,
+    sc, rec, last, per_rev = _coax("coaxial_forward", revs=22, step_deg=10.0, ne=8,
                                    extra=FORWARD)
     assert sc.system.components["trim"]["converged"] == 1.0
     ev = [e for e in rec["events"] if e["kind"] == "trim_iteration"][-1]
