@@ -173,8 +173,21 @@ def build_report(log_paths, out_dir) -> Report:
             _coax_history(rep, items, cfg, mine)
         rep.sections.append((cfg.title, items))
     table = interaction_table(logs)
-    (rep.dir / "index.html").write_text(_html(rep, table))
+    (rep.dir / "index.html").write_text(_html(rep, table, _case_times(log_paths)))
     return rep
+
+
+def _case_times(log_paths) -> list[dict]:
+    """Wall time per case from a study's results.json beside the logs (none: empty)."""
+    import json
+    for folder in dict.fromkeys(Path(p).resolve().parent for p in log_paths):
+        f = folder / "results.json"
+        if f.exists():
+            try:
+                return json.loads(f.read_text()).get("cases", [])
+            except ValueError:
+                return []
+    return []
 
 
 def _trim_text(run):
@@ -188,7 +201,7 @@ def _trim_text(run):
     return f"{conv} ({s.get('trim_iterations', '?')} updates); thrust " + ", ".join(parts)
 
 
-def _html(rep: Report, table) -> str:
+def _html(rep: Report, table, times=()) -> str:
     e = html.escape
     out = ["<!doctype html><html><head><meta charset='utf-8'><title>seed 000 report</title>",
            "<style>body{font-family:sans-serif;max-width:1400px;margin:auto}"
@@ -205,6 +218,12 @@ def _html(rep: Report, table) -> str:
                    "plane; mean/largest: of the per-observer changes (dB).</p>")
     else:
         out.append("<p class='missing'>no interacting/isolated pair among the logs</p>")
+    if times:
+        out.append("<h2>Time per case</h2><table><tr><th>case</th><th>wall time (s)</th>"
+                   "<th>steps</th><th>status</th></tr>")
+        out += [f"<tr><td>{e(c['case'])}</td><td>{c.get('wall_s', '')}</td>"
+                f"<td>{c.get('steps', '')}</td><td>{e(c.get('status', ''))}</td></tr>" for c in times]
+        out.append("</table>")
     for title, items in rep.sections:
         out.append(f"<h2>{e(title)}</h2>")
         for kind, payload in items:
