@@ -17,6 +17,7 @@ import numpy as np
 from .component import Component
 from .log import Log, LogError, read_log
 from .scenario import load_scenario
+from .tomlwrite import dump_toml
 
 
 class ReplayError(RuntimeError):
@@ -65,28 +66,6 @@ def _merge(base: dict, patch: dict) -> dict:
     return out
 
 
-def _dump_toml(d: dict, prefix: str = "") -> str:
-    """Minimal TOML writer for scenario dicts (tables, arrays of tables, scalars, arrays)."""
-    import json
-    scalars, tables, arrays = [], [], []
-    for k, v in d.items():
-        if isinstance(v, dict):
-            tables.append((k, v))
-        elif isinstance(v, list) and v and all(isinstance(x, dict) for x in v):
-            arrays.append((k, v))
-        else:
-            scalars.append(f"{k} = {json.dumps(v)}")
-    lines = scalars[:]
-    for k, v in tables:
-        name = f"{prefix}{k}"
-        lines += ["", f"[{name}]", _dump_toml(v, name + ".")]
-    for k, items in arrays:
-        name = f"{prefix}{k}"
-        for item in items:
-            lines += ["", f"[[{name}]]", _dump_toml(item, name + ".")]
-    return "\n".join(x for x in lines if x is not None)
-
-
 def replay(log_path, live=(), patch_path=None, out_path=None, quiet=True, steps=None,
            patch: dict | None = None):
     """Re-run ``log_path`` with the components in ``live`` running and the rest played back.
@@ -107,9 +86,9 @@ def replay(log_path, live=(), patch_path=None, out_path=None, quiet=True, steps=
             patch = tomllib.loads(Path(patch_path).read_text())
         except (OSError, tomllib.TOMLDecodeError) as exc:
             raise ReplayError(f"cannot read patch {patch_path}: {exc}") from None
-        text = _dump_toml(_merge(tomllib.loads(text), patch))
+        text = dump_toml(_merge(tomllib.loads(text), patch))
     elif patch is not None:
-        text = _dump_toml(_merge(tomllib.loads(text), patch))
+        text = dump_toml(_merge(tomllib.loads(text), patch))
     sc = load_scenario(text)
     system = sc.system
     unknown = [n for n in live if n not in system.components]

@@ -190,7 +190,11 @@ def load_scenario(source, overrides: dict | None = None) -> Scenario:
             raise ScenarioError(f"not valid TOML: {exc}", line=int(m.group(1)) if m else None)
         for dotted, value in (overrides or {}).items():
             _apply_override(raw, dotted, value)
-        return _build(path, text, raw)
+        sc = _build(path, text, raw)
+        if overrides:   # the log must describe the run that was made, overrides included
+            from .tomlwrite import dump_toml
+            sc.text = (f"# {path} with overrides {overrides!r}\n" + dump_toml(raw))
+        return sc
     except ScenarioError as exc:
         if exc.path is None:
             raise _located(exc, path, text) from None

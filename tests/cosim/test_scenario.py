@@ -103,3 +103,20 @@ def test_bad_scenario_on_the_command_line_prints_one_line_and_no_traceback(tmp_p
     assert r.returncode == 2
     assert "Traceback" not in r.stderr
     assert "[components.spring.stiffness]: must be >= 0.0" in r.stderr
+
+
+@pytest.mark.parametrize("path", sorted((REPO / "scenarios").rglob("*.toml")),
+                         ids=lambda p: p.relative_to(REPO / "scenarios").as_posix())
+def test_toml_writer_round_trips_every_shipped_scenario(path):
+    import tomllib
+    from cosim.tomlwrite import dump_toml
+    raw = tomllib.loads(path.read_text())
+    assert tomllib.loads(dump_toml(raw)) == raw
+
+
+def test_overrides_are_in_the_scenario_text_the_log_stores(tmp_path):
+    import tomllib
+    sc = load_scenario(REPO / "scenarios" / "demo.toml",
+                       overrides={"components.spring.stiffness": 9.0})
+    assert tomllib.loads(sc.text)["components"]["spring"]["stiffness"] == 9.0
+    assert load_scenario(sc.text).system.components["spring"].params["stiffness"] == 9.0
