@@ -224,11 +224,16 @@ class FiniteStateInflow:
                              f"got {math.degrees(chi_override):.2f} deg")
         self.mu, self.lambda_f, self.chi_override = float(mu), float(lambda_f), chi_override
 
-    def _update_mass_flow(self, lambda_m):
+    def _update_mass_flow(self, lambda_m, ct=None):
         lam = self.lambda_f + lambda_m
         # a slightly negative λ (start-up transients, zero thrust in slow descent) is treated as
-        # λ = 0; a real upward flow through the disk is outside the model
-        if lam < -WINDMILL_LIMIT and self.chi_override is None:
+        # λ = 0; a real upward flow through the disk is outside the model. Not an error: edgewise
+        # flow (μ ≥ 2|λ|: the wake is swept along the disk, χ is capped) and a wake still building
+        # up whose quasi-steady Glauert state for the current thrust is not reversed.
+        if lam < -WINDMILL_LIMIT and self.chi_override is None and not (
+                self.mu >= 2 * abs(lam) or
+                (ct is not None and ct > 0 and
+                 self.lambda_f + glauert_lambda_m(ct, self.mu, self.lambda_f) >= -WINDMILL_LIMIT)):
             raise InflowRangeError(
                 f"reverse flow through the disk (lambda_f + lambda_m = {lam:.4g} < 0): the windmill/"
                 "vortex-ring state is outside the finite-state wake model")
@@ -271,7 +276,8 @@ class FiniteStateInflow:
             x_old = raw[slot][0] if slot in raw else self.x_all.copy()
             raw[slot] = (x_old, tuple(t.copy() for t in self.tau_hat), self.v_t,
                          self.v_m if self.mass_flow == "peters_he" else self.v_t)
-        self._update_mass_flow(self.lambda_m_from_states())
+        ct = 4 / math.sqrt(3) * float(self.tau_hat[0][self.i01])   # τ̂_1^0 = (√3/4) C_T
+        self._update_mass_flow(self.lambda_m_from_states(), ct)
         pr = self._prop
         if (pr is None or pr[0] != dt_bar or pr[1] != self._x_built or
                 abs(pr[2] - self.v_t) > self.V_REBUILD * pr[2] or
