@@ -1,20 +1,18 @@
 """Co-simulation speed: coaxial forward flight with interaction, 2 x 3 blades x 40 elements,
 default inflow states, 1 deg steps, 10 revolutions (issue 4).
 
-    python benchmarks/cosim.py [--revs N] [--elements N]
+    python benchmarks/cosim_speed.py [--revs N] [--elements N]
+
+(Issue 4 names it benchmarks/cosim.py; a script of that name would shadow the cosim package for
+every script in this folder.)
 
 Prints the wall time, the simulated time and their ratio (target: >= 20x faster than real time
 in-process), with the time per component from the master's own stepping, and as a baseline in
 the same run the same system with the interaction switched off.
 """
 import argparse
-import sys
 import time
 from collections import defaultdict
-from pathlib import Path
-
-# this file is named like the package: keep its folder off the import path
-sys.path = [s for s in sys.path if Path(s or ".").resolve() != Path(__file__).resolve().parent]
 
 from cosim.api import find_scenario, run_scenario
 from cosim.scenario import load_scenario
