@@ -48,5 +48,5 @@ for interacting in (False, True):
     wall, sim, per = timed_run(interacting)
     label = "interacting    " if interacting else "non-interacting"
     print(f"{label}: {args.revs:g} revs, {sim:.3f} s simulated in {wall:.2f} s wall: "
-          f"{sim / wall:.1f}x real time (target >= 20x)")
+          f"{sim / wall:.3g}x real time, i.e. {wall / sim:.3g} s of wall per simulated s (target: >= 20x faster than real time)")
     print("    " + ", ".join(f"{k} {v:.2f} s" for k, v in sorted(per.items(), key=lambda x: -x[1])))
