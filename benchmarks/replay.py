@@ -21,6 +21,8 @@ p = argparse.ArgumentParser()
 p.add_argument("scenario", nargs="?", default="scenarios/seed000/coaxial_hover_interacting.toml")
 p.add_argument("--revs", type=float, default=4.0)
 p.add_argument("--acoustics", default="acoustics")
+p.add_argument("--last-revs", type=float, default=1.5,
+               help="also replay only the last N revolutions (the SPL window plus start-up)")
 args = p.parse_args()
 with tempfile.TemporaryDirectory() as d:
     log = Path(d) / "full.mcap"
@@ -32,8 +34,14 @@ with tempfile.TemporaryDirectory() as d:
     t_replay = time.perf_counter() - t0
     a = read_log(log).channel(f"/{args.acoustics}/pressure")["p_total"]
     b = read_log(Path(d) / "replay.mcap").channel(f"/{args.acoustics}/pressure")["p_total"]
+    start = round(n * (1 - args.last_revs / args.revs))
+    t0 = time.perf_counter()
+    replay(log, live=[args.acoustics], out_path=Path(d) / "late.mcap", start_step=start)
+    t_late = time.perf_counter() - t0
 print(f"{args.scenario}, {n} steps")
 print(f"full run (inflow, rotors, trim, acoustics, log): {t_full:8.2f} s")
 print(f"replay, acoustics live, the rest played back:    {t_replay:8.2f} s")
 print(f"speed-up {t_full / t_replay:.1f}x (target >= 5x); pressures identical: "
       f"{np.array_equal(a, b)}")
+print(f"replay of the last {args.last_revs:g} revolutions only (--from-step {start}): "
+      f"{t_late:8.2f} s, speed-up {t_full / t_late:.1f}x")

@@ -56,7 +56,8 @@ def _sigterm_as_interrupt():
 
 
 def run_scenario(source, *, steps=None, revolutions=None, log_path=None, quiet=True,
-                 on_step=None, fmu=False, overrides=None, scenario: Scenario | None = None):
+                 on_step=None, fmu=False, overrides=None, scenario: Scenario | None = None,
+                 t0: float = 0.0):
     """Load (unless ``scenario`` is given) and run a scenario; return its System.
 
     ``on_step(system, step_index, t)`` is called after every step.
@@ -84,7 +85,7 @@ def run_scenario(source, *, steps=None, revolutions=None, log_path=None, quiet=T
     cb = (lambda i, t: on_step(system, i, t)) if on_step else None
     try:
         with _sigterm_as_interrupt():
-            master.initialize(0.0)
+            master.initialize(t0)
             master.run(n, on_step=cb, progress=progress)
         if writer:
             writer.event("run", {"status": "completed", "steps": master.step_index,

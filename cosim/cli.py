@@ -114,7 +114,7 @@ def _cmd_replay(args) -> int:
         warnings.simplefilter("always")
         try:
             _, n = replay(args.log, live=args.replace or (), patch_path=args.patch, out_path=out,
-                          quiet=args.quiet)
+                          quiet=args.quiet, start_step=args.from_step)
         except (ReplayError, RunError) as exc:
             print(f"error: {exc}", file=sys.stderr)
             return 2
@@ -211,6 +211,9 @@ def build_parser() -> argparse.ArgumentParser:
                     help="components to run live (e.g. acoustics); all others are played back")
     rp.add_argument("--with", dest="patch", metavar="PATCH.toml",
                     help="TOML merged into the recorded scenario (e.g. new observers)")
+    rp.add_argument("--from-step", type=int, default=0, metavar="N",
+                    help="start at recorded step N (live components start there from rest; "
+                    "e.g. the noise of the last revolutions only)")
     rp.add_argument("-o", "--output", required=True)
     rp.add_argument("--quiet", action="store_true")
     rp.set_defaults(func=_cmd_replay)

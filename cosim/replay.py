@@ -30,12 +30,12 @@ class Player(Component):
     _not_state = Component._not_state + ("_recorded", "_template_vars")
     outputs_checked = True      # the recorded outputs passed the master's finite check already
 
-    def __init__(self, name: str, variables, recorded: dict[str, np.ndarray]):
+    def __init__(self, name: str, variables, recorded: dict[str, np.ndarray], start: int = 0):
         self._template_vars = list(variables)
         self._recorded = recorded              # output name -> [step, *shape]
         super().__init__(name)
-        self._k = 0
-        self._play(0)
+        self._k = int(start)
+        self._play(self._k)
 
     def setup(self, params):
         return self._template_vars
@@ -67,10 +67,13 @@ def _merge(base: dict, patch: dict) -> dict:
 
 
 def replay(log_path, live=(), patch_path=None, out_path=None, quiet=True, steps=None,
-           patch: dict | None = None):
+           patch: dict | None = None, start_step: int = 0):
     """Re-run ``log_path`` with the components in ``live`` running and the rest played back.
 
     ``patch_path`` (a TOML file) or ``patch`` (a dict) is merged into the recorded scenario.
+    ``start_step`` > 0 starts the replay at that recorded step (the live components start there
+    from rest, e.g. the acoustics over the last revolutions only); the new log's steps count
+    from it again, its times are the recorded ones.
 
     Returns the System after the run. Raises :class:`ReplayError` naming missing or renamed
     variables when the log does not match the current software's declarations.
@@ -98,17 +101,30 @@ def replay(log_path, live=(), patch_path=None, out_path=None, quiet=True, steps=
     version = log.metadata.get("rotorcosim", {}).get("version", "?")
     played = [n for n in system.components if n not in live]
     for name in played:
-        system.components[name] = _player_for(system.components[name], log, version, log_path)
+        system.components[name] = _player_for(system.components[name], log, version, log_path,
+                                               start_step)
     n_steps = complete_steps(log, played) if played else sc.n_steps
+    if not 0 <= start_step < max(n_steps, 1):
+        raise ReplayError(f"start step {start_step} is outside the recorded steps 0..{n_steps}")
+    n_steps -= start_step
     if log.truncated:
         warnings.warn(f"log {log_path} is truncated (the run was killed); replaying up to its "
                       f"last complete step, {n_steps}", stacklevel=2)
     if steps is not None:
         n_steps = min(n_steps, int(steps))
-    return run_scenario(None, scenario=sc, steps=n_steps, log_path=out_path, quiet=quiet), n_steps
+    t0 = _recorded_time(log, played, start_step) if start_step else 0.0
+    return (run_scenario(None, scenario=sc, steps=n_steps, log_path=out_path, quiet=quiet, t0=t0),
+            n_steps)
 
 
-def _player_for(comp: Component, log: Log, version: str, log_path) -> Player:
+def _recorded_time(log: Log, components, step: int) -> float:
+    for ch in log.channels.values():
+        if ch.component in components and len(ch.step) > step:
+            return float(ch.t[step])
+    raise ReplayError(f"no recorded channel reaches step {step}")
+
+
+def _player_for(comp: Component, log: Log, version: str, log_path, start: int = 0) -> Player:
     declared = {v.name: v for v in comp.variables if v.causality == "output"}
     recorded: dict[str, np.ndarray] = {}
     logged_fields: dict[str, tuple] = {}
@@ -137,4 +153,4 @@ def _player_for(comp: Component, log: Log, version: str, log_path) -> Player:
         if not np.array_equal(ch.step, np.arange(len(ch.step))):
             raise ReplayError(f"log {log_path}: channel {ch.topic} has gaps in its steps")
         recorded[name] = series
-    return Player(comp.name, comp.variables, recorded)
+    return Player(comp.name, comp.variables, recorded, start)

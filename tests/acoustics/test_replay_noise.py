@@ -41,3 +41,23 @@ observers = [
     ra, rb = read_log(original).channel("/rotor/loads"), read_log(new).channel("/rotor/loads")
     for f in ra.fields:
         assert np.array_equal(ra[f], rb[f])
+
+
+def test_replay_from_a_later_step_gives_the_same_late_pressures(tmp_path):
+    # the acoustics restarted at step 20 hears, once every source it can hear was emitted after
+    # the restart, what the full run heard: the noise of the last revolutions needs only them
+    original = tmp_path / "run.mcap"
+    run_scenario(ORIGINAL.replace("revolutions = 1.5", "revolutions = 3"), log_path=original)
+    new = tmp_path / "late.mcap"
+    _, n = replay(original, live=["acoustics"], out_path=new, start_step=20)
+    a = read_log(original).channel("/acoustics/pressure")
+    b = read_log(new).channel("/acoustics/pressure")
+    assert n == len(a.t) - 1 - 20 and len(b.t) == n + 1
+    assert np.allclose(b.t, a.t[20:], rtol=0, atol=1e-12)
+    late = b.t >= 0.28            # t_out - r/c after the restart plus the 3-step start-up
+    assert late.sum() > 40
+    pa, pb = a["p_total"][20:][late], b["p_total"][late]
+    scale = np.max(np.abs(pa))
+    assert scale > 0.01
+    assert np.max(np.abs(pa - pb)) < 1e-9 * scale
+    assert np.max(np.abs(a["p_total"][20:][~late] - b["p_total"][~late])) > 1e-3 * scale  # start-up
