@@ -96,6 +96,23 @@ def _contract(coef_val, coef_grad, nb, mmax, cpsi, spsi, val, gr, gz, gt, trig, 
 
 
 @njit(cache=True)
+def _bracket(hist_t, head, count, tq):
+    """Ring-buffer slots (i0, i1) around time tq, strictly inside the buffer's span, and the
+    linear weight w of i1 (bisection over the count slots that start at head)."""
+    size = hist_t.shape[0]
+    lo, hi = 0, count - 1
+    while hi - lo > 1:
+        mid = (lo + hi) // 2
+        if hist_t[(head + mid) % size] <= tq:
+            lo = mid
+        else:
+            hi = mid
+    i0 = (head + lo) % size
+    i1 = (head + hi) % size
+    return i0, i1, (tq - hist_t[i0]) / (hist_t[i1] - hist_t[i0])
+
+
+@njit(cache=True)
 def _coef_at(hist_t, hist, head, count, tq, si, out):
     """Linear interpolation of coefficient set si at time tq from the ring buffer into out."""
     size = hist_t.shape[0]
@@ -107,16 +124,7 @@ def _coef_at(hist_t, hist, head, count, tq, si, out):
     if tq <= hist_t[first]:
         out[:] = hist[first, si]
         return
-    lo, hi = 0, count - 1
-    while hi - lo > 1:
-        mid = (lo + hi) // 2
-        if hist_t[(head + mid) % size] <= tq:
-            lo = mid
-        else:
-            hi = mid
-    i0 = (head + lo) % size
-    i1 = (head + hi) % size
-    w = (tq - hist_t[i0]) / (hist_t[i1] - hist_t[i0])
+    i0, i1, w = _bracket(hist_t, head, count, tq)
     a = hist[i0, si]
     b = hist[i1, si]
     for g in range(out.shape[0]):
@@ -135,16 +143,7 @@ def _cum_at(hist_t, hist, head, count, tq, si, g, m, k):
         return hist[last, si, g, m, k] + (tq - hist_t[last]) * hist[last, si - 2, g, m, k]
     if tq <= hist_t[head]:
         return hist[head, si, g, m, k] - (hist_t[head] - tq) * hist[head, si - 2, g, m, k]
-    lo, hi = 0, count - 1
-    while hi - lo > 1:
-        mid = (lo + hi) // 2
-        if hist_t[(head + mid) % size] <= tq:
-            lo = mid
-        else:
-            hi = mid
-    i0 = (head + lo) % size
-    i1 = (head + hi) % size
-    w = (tq - hist_t[i0]) / (hist_t[i1] - hist_t[i0])
+    i0, i1, w = _bracket(hist_t, head, count, tq)
     return (1.0 - w) * hist[i0, si, g, m, k] + w * hist[i1, si, g, m, k]
 
 

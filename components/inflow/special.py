@@ -292,8 +292,8 @@ def _tables(nmax: int):
     return _TABLES[nmax]
 
 
-def qbar(n: int, m: int, eta) -> np.ndarray:
-    """Q̄_n^m(iη) for an array of η ≥ 0 (slow, for tests and plots)."""
+def _qbar_values(n: int, m: int, eta, derivative: bool) -> np.ndarray:
+    """Q̄_n^m(iη) or dQ̄_n^m/dη for an array of η ≥ 0 through :func:`qbar_table` (slow)."""
     if not 0 <= m <= n <= NMAX_SUPPORTED:
         raise ValueError(f"qbar: need 0 <= m <= n <= {NMAX_SUPPORTED}, got n={n}, m={m}")
     eta = np.atleast_1d(np.asarray(eta, float))
@@ -306,19 +306,15 @@ def qbar(n: int, m: int, eta) -> np.ndarray:
     out = np.empty_like(eta)
     for i, e in enumerate(eta):
         qbar_table(float(e), n, m, kh, imh, GL_T, GL_W, q, dq, work)
-        out[i] = q[m, n]
+        out[i] = dq[m, n] if derivative else q[m, n]
     return out
+
+
+def qbar(n: int, m: int, eta) -> np.ndarray:
+    """Q̄_n^m(iη) for an array of η ≥ 0 (slow, for tests and plots)."""
+    return _qbar_values(n, m, eta, derivative=False)
 
 
 def dqbar(n: int, m: int, eta) -> np.ndarray:
     """dQ̄_n^m/dη for an array of η ≥ 0 (slow, for tests)."""
-    eta = np.atleast_1d(np.asarray(eta, float))
-    kh, imh = _tables(n)
-    q = np.zeros((m + 1, n + 2))
-    dq = np.zeros((m + 1, n + 2))
-    work = np.zeros((4, 64))
-    out = np.empty_like(eta)
-    for i, e in enumerate(eta):
-        qbar_table(float(e), n, m, kh, imh, GL_T, GL_W, q, dq, work)
-        out[i] = dq[m, n]
-    return out
+    return _qbar_values(n, m, eta, derivative=True)
