@@ -6,6 +6,13 @@ A rigid rotor turns about ``kinematics.rotation_axis`` at ``omega_rad_s``; its h
 ``-thrust_per_span * axis + torque_force_per_span * e_circumferential`` (steady in the blade frame,
 or periodic with ``loads_by_azimuth``); compact thickness uses the section area
 ``section_area_over_chord_squared * chord^2`` (or ``section_area_m2``).
+
+Radial integration of the lifting line (``rotor.radial_integration``): ``"elements"`` (default)
+puts one compact source at each station with the weight ``element_width_m`` (midpoint rule over
+elements that may reach the hub and tip); ``"trapezoid"`` takes the stations as the nodes of a
+data line from the first to the last station, as NASA ANOPP2's compact acoustic data line does:
+the weights are the trapezoidal ones, (r[i+1] - r[i-1])/2 inside and half the end gaps at the ends,
+and nothing lies between the hub and the first station or between the last station and the tip.
 """
 from __future__ import annotations
 
@@ -21,6 +28,7 @@ from .f1a import AcousticsError, advanced_pressure, check_finite
 from .sources import rotor_compact_sources
 
 AXES = {"x": (1.0, 0.0, 0.0), "y": (0.0, 1.0, 0.0), "z": (0.0, 0.0, 1.0)}
+RADIAL_INTEGRATION = ("elements", "trapezoid")
 
 
 def _get(d, key, where, kind=None):
@@ -49,6 +57,33 @@ def _direction(text, where):
     return (-1.0 if m.group(1) == "-" else 1.0) * np.asarray(AXES[m.group(2)])
 
 
+def trapezoid_weights(radius):
+    """Trapezoidal-rule weights [station] (m) of a line with nodes at ``radius`` (increasing):
+    sum(w f) integrates the piecewise-linear f from radius[0] to radius[-1]."""
+    r = np.asarray(radius, float)
+    gaps = np.diff(r)
+    if r.size < 2 or not np.all(gaps > 0):
+        raise AcousticsError("radial_integration 'trapezoid' needs at least two strictly increasing "
+                             f"element radii, got {r.tolist()}")
+    w = np.zeros_like(r)
+    w[:-1] += 0.5 * gaps
+    w[1:] += 0.5 * gaps
+    return w
+
+
+def radial_weights(radius, width, rule, where="rotor.radial_integration"):
+    """Quadrature weight [station] (m) of each compact source: ``width`` for 'elements', the
+    trapezoidal weights of the stations for 'trapezoid' (module doc)."""
+    if rule == "elements":
+        if width is None:
+            raise AcousticsError("case file: missing field rotor.element_width_m "
+                                 "(needed for radial_integration 'elements')")
+        return width
+    if rule == "trapezoid":
+        return trapezoid_weights(radius)
+    raise AcousticsError(f"case file: {where} is {rule!r}; valid: {', '.join(map(repr, RADIAL_INTEGRATION))}")
+
+
 @dataclass
 class Observer:
     name: str
@@ -63,7 +98,7 @@ class Case:
     c0: float
     n_blades: int
     radius: np.ndarray
-    dr: np.ndarray
+    dr: np.ndarray           # quadrature weight per station (m), per radial_integration
     chord: np.ndarray
     area: np.ndarray
     axis: np.ndarray
@@ -73,6 +108,7 @@ class Case:
     v_hub: np.ndarray
     observers: dict
     cases: list
+    radial_integration: str = "elements"
 
     def entry(self, case_id=None):
         if case_id is None:
@@ -84,7 +120,9 @@ class Case:
                              f"{', '.join(str(c.get('id')) for c in self.cases)}")
 
 
-def load_case(path) -> Case:
+def load_case(path, radial_integration=None) -> Case:
+    """Read a case file; ``radial_integration`` ('elements' or 'trapezoid') overrides the file's
+    ``rotor.radial_integration`` (module doc)."""
     path = str(path)
     try:
         d = json.loads(Path(path).read_text())
@@ -98,7 +136,11 @@ def load_case(path) -> Case:
     nb = _get(rotor, "num_blades", "rotor", int)
     radius = check_finite("case file rotor.element_radius_m", _get(rotor, "element_radius_m", "rotor"))
     ne = radius.size
-    dr = check_finite("case file rotor.element_width_m", _get(rotor, "element_width_m", "rotor"), (ne,))
+    rule = rotor.get("radial_integration", "elements") if radial_integration is None else radial_integration
+    where = "rotor.radial_integration" if radial_integration is None else "radial_integration (argument)"
+    width = (check_finite("case file rotor.element_width_m", rotor["element_width_m"], (ne,))
+             if "element_width_m" in rotor else None)
+    dr = radial_weights(radius, width, rule, where)
     chord = check_finite("case file rotor.chord_m", _get(rotor, "chord_m", "rotor"), (ne,))
     if "section_area_m2" in rotor:
         area = check_finite("case file rotor.section_area_m2", rotor["section_area_m2"], (ne,))
@@ -128,7 +170,7 @@ def load_case(path) -> Case:
                 check_finite(f"case file {where}.{key}", _get(c, key, where), (ne,))
     return Case(path, rho0, c0, nb, radius, dr, chord, area, axis / np.linalg.norm(axis), ref,
                 float(rot), _vector(kin, "hub_position_at_t0_m", "kinematics"),
-                _vector(kin, "hub_velocity_m_s", "kinematics"), obs, cases)
+                _vector(kin, "hub_velocity_m_s", "kinematics"), obs, cases, rule)
 
 
 def case_loads_b(case: Case, entry) -> np.ndarray:

@@ -1,4 +1,5 @@
-"""``cosim noise CASE.json [--case ID] [--observer NAME ...] [--times T0:T1:N] -o OUT.csv``:
+"""``cosim noise CASE.json [--case ID] [--observer NAME ...] [--times T0:T1:N]
+[--radial-integration elements|trapezoid] -o OUT.csv``:
 standalone F1A noise of a rigid rotor with given blade loads (format: README.md beside this file).
 """
 from __future__ import annotations
@@ -8,7 +9,7 @@ import sys
 
 import numpy as np
 
-from .case import default_times, load_case, run_case
+from .case import RADIAL_INTEGRATION, default_times, load_case, run_case
 from .f1a import AcousticsError
 
 
@@ -25,9 +26,10 @@ def _parse_times(text):
     return np.linspace(t0, t1, n)
 
 
-def noise_rows(case_path, case_id=None, observers=None, times=None, samples_per_rev=720):
+def noise_rows(case_path, case_id=None, observers=None, times=None, samples_per_rev=720,
+               radial_integration=None):
     """Rows (observer, time_s, p_thickness_Pa, p_loading_Pa, p_total_Pa) for the case."""
-    case = load_case(case_path)
+    case = load_case(case_path, radial_integration)
     entry = case.entry(case_id)
     names = list(case.observers) if not observers else list(observers)
     rows = []
@@ -44,7 +46,8 @@ def noise_rows(case_path, case_id=None, observers=None, times=None, samples_per_
 def _cmd_noise(args) -> int:
     try:
         times = _parse_times(args.times) if args.times else None
-        rows = noise_rows(args.case_file, args.case, args.observer, times, args.samples_per_rev)
+        rows = noise_rows(args.case_file, args.case, args.observer, times, args.samples_per_rev,
+                          args.radial_integration)
     except AcousticsError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
@@ -67,6 +70,10 @@ def register(subparsers):
                    help="N observer times from T0 to T1 s (default: one blade-passing period, 128 points, "
                         "one revolution after the first sound from t = 0)")
     p.add_argument("--samples-per-rev", type=int, default=720, help="source-time samples per revolution")
+    p.add_argument("--radial-integration", choices=RADIAL_INTEGRATION, default=None,
+                   help="lifting-line quadrature, overriding the file's rotor.radial_integration: "
+                        "'elements' (element_width_m, the default) or 'trapezoid' (stations as the "
+                        "nodes of a data line, as ANOPP2)")
     p.add_argument("-o", "--output", required=True, metavar="OUT.csv", help="output CSV file")
     p.set_defaults(func=_cmd_noise)
     return p

@@ -24,7 +24,8 @@ def test_noise_command_writes_csv_matching_anopp2(tmp_path):
     ref = np.loadtxt(REF / "anopp2_stationary_theta0_rpm1400.csv", delimiter=",", skiprows=1)
     t0, t1 = ref[10, 0], ref[200, 0]
     rc = _run(["noise", str(REF / "case.json"), "--case", "rpm1400", "--observer",
-               "stationary_observer_theta_0deg", "--times", f"{t0}:{t1}:64", "-o", str(out)])
+               "stationary_observer_theta_0deg", "--times", f"{t0}:{t1}:64",
+               "--radial-integration", "trapezoid", "-o", str(out)])
     assert rc == 0
     rows = list(csv.reader(out.open()))
     assert rows[0] == ["observer", "time_s", "p_thickness_Pa", "p_loading_Pa", "p_total_Pa"]
@@ -32,8 +33,8 @@ def test_noise_command_writes_csv_matching_anopp2(tmp_path):
     assert data.shape == (64, 4)
     ref_T = np.interp(data[:, 0], ref[:, 0], ref[:, 1])
     ref_L = np.interp(data[:, 0], ref[:, 0], ref[:, 2])
-    assert np.max(np.abs(data[:, 1] - ref_T)) < 0.01 * np.ptp(ref[:, 1])
-    assert np.max(np.abs(data[:, 2] - ref_L)) < 0.01 * np.ptp(ref[:, 2])
+    assert np.max(np.abs(data[:, 1] - ref_T)) < 0.005 * np.ptp(ref[:, 1])
+    assert np.max(np.abs(data[:, 2] - ref_L)) < 0.005 * np.ptp(ref[:, 2])
     assert np.allclose(data[:, 3], data[:, 1] + data[:, 2])
 
 
@@ -78,3 +79,31 @@ def test_case_file_missing_field_is_named(tmp_path, capsys):
     path.write_text(json.dumps(d))
     assert _run(["noise", str(path), "-o", str(tmp_path / "x.csv")]) == 2
     assert "rotor.chord_m" in capsys.readouterr().err
+
+
+def test_radial_integration_from_the_file_equals_the_command_line_choice(tmp_path):
+    """rotor.radial_integration = "trapezoid" in the file (element widths then unused and
+    optional) gives the same CSV as --radial-integration trapezoid on the original file."""
+    d = json.loads((REF / "case.json").read_text())
+    d["rotor"]["radial_integration"] = "trapezoid"
+    del d["rotor"]["element_width_m"]
+    path = tmp_path / "case.json"
+    path.write_text(json.dumps(d))
+    common = ["--case", "rpm0200", "--observer", "stationary_observer_theta_minus45deg"]
+    a, b, c = tmp_path / "a.csv", tmp_path / "b.csv", tmp_path / "c.csv"
+    assert _run(["noise", str(path), *common, "-o", str(a)]) == 0
+    assert _run(["noise", str(REF / "case.json"), *common, "--radial-integration", "trapezoid", "-o", str(b)]) == 0
+    assert _run(["noise", str(REF / "case.json"), *common, "-o", str(c)]) == 0
+    pa, pb, pc = (np.loadtxt(f, delimiter=",", skiprows=1, usecols=(3,)) for f in (a, b, c))
+    assert np.array_equal(pa, pb)
+    assert not np.allclose(pa, pc, rtol=1e-3)
+
+
+def test_unknown_radial_integration_is_named_with_the_valid_values(tmp_path, capsys):
+    d = json.loads((REF / "case.json").read_text())
+    d["rotor"]["radial_integration"] = "simpson"
+    path = tmp_path / "bad.json"
+    path.write_text(json.dumps(d))
+    assert _run(["noise", str(path), "-o", str(tmp_path / "x.csv")]) == 2
+    err = capsys.readouterr().err
+    assert "rotor.radial_integration" in err and "'trapezoid'" in err
