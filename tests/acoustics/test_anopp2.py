@@ -9,8 +9,9 @@ from components.acoustics.case import bpf_period, load_case, run_case, trapezoid
 REF = Path("/work/shared/references/anopp2_crotor")
 # ANOPP2's compact acoustic data line has its nodes at the stations and integrates between them
 # by the trapezoidal rule (nothing between the hub and the first station, or the last station and
-# the tip); the file's element_width_m (reaching the hub and the tip) is what AcousticAnalogies.jl
-# integrates with, which is why that suite needs 4.5 % at 200 rpm off the plane.
+# the tip). The file's element_width_m (reaching the hub and the tip) are AcousticAnalogies.jl's
+# get_dradii, which that suite integrates with: most likely why it needs 4.5 % at 200 rpm off the
+# plane (the same widths give us 4.7 %).
 CASE = load_case(REF / "case.json", radial_integration="trapezoid")
 # achieved: thickness <= 0.39 %, loading <= 0.23 % of peak-to-peak (both at 2200 rpm in the plane;
 # 200 rpm at -45 deg: 0.011 %)

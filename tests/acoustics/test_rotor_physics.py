@@ -61,7 +61,13 @@ class TestSeed000IsolatedRotor:
         sT, sL = _sphere_spl(self._loads(0.0, 1), [0.0], el, **self.kw)
         assert el[np.argmax(sT[:, 0])] == 0.0
         peak = el[np.argmax(sL[:, 0])]
-        assert -25.0 <= peak <= -13.0, peak          # seed 000: 19 deg below, +-6 deg
+        # seed 000: 19 deg below, +-6 deg. We get -14.5 deg (0.5 deg grid), unchanged with 4x the
+        # observer times and source samples, 4x the elements, 100 R, or chordwise (non-compact)
+        # loading (-15): not resolution. It is the load model: thrust alone gives -17.5 deg, the
+        # in-plane force (induced + profile drag) pulls the lobe toward the plane, and the lobe
+        # angle follows the radius of the load (all at 0.98 R: -11.5; 0.89 R: -16; 0.77 R: -21.5);
+        # untwisted blades, uniform inflow and no tip loss put the load at the tip.
+        assert -25.0 <= peak <= -13.0, peak
         assert sL[np.argmax(sL[:, 0]), 0] > sL[list(el).index(-peak), 0] + 3.0   # the lower lobe is louder
 
     def test_collective_is_axisymmetric_and_cyclic_breaks_loading_symmetry_only(self):
