@@ -65,7 +65,9 @@ class InflowBase(Component):
                                  f"{params.get('n_order', 13) - 1}, got {params['max_harmonic']}")
         return FiniteStateInflow(int(params.get("n_order", 13)), params.get("max_harmonic"),
                                  params.get("loading_filter", "half_last"),
-                                 params.get("mass_flow", self.default_mass_flow))
+                                 params.get("mass_flow", self.default_mass_flow),
+                                 n_blades=params.get("n_blades"),
+                                 field_states=params.get("field_states", "dynamic"))
 
     def _probe_variables(self, params):
         out = []

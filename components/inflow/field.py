@@ -113,24 +113,47 @@ def _bracket(hist_t, head, count, tq):
 
 
 @njit(cache=True)
-def _coef_at(hist_t, hist, head, count, tq, si, out):
-    """Linear interpolation of coefficient set si at time tq from the ring buffer into out."""
+def _to_fixed(out, wsh, tm, fac):
+    """Turn blade-frame coefficients out[group, m, k] to the fixed frame at time tm (multiply
+    by e^(i w_m tm), C = c − i s, model.rotate_harmonics), scaled by fac(w_m) = sinc(w_m h)."""
+    for m in range(out.shape[1]):
+        if wsh[m] == 0.0:
+            continue
+        ph = wsh[m] * tm
+        cs = math.cos(ph)
+        sn = math.sin(ph)
+        if fac > 0.0:
+            x = wsh[m] * fac
+            sc = math.sin(x) / x
+            cs *= sc
+            sn *= sc
+        for k in range(out.shape[2]):
+            c = out[0, m, k]
+            s = out[1, m, k]
+            out[0, m, k] = c * cs + s * sn
+            out[1, m, k] = s * cs - c * sn
+
+
+@njit(cache=True)
+def _coef_at(hist_t, hist, head, count, tq, si, wsh, out):
+    """Coefficient set si at time tq from the ring buffer into out: linear interpolation in
+    the blade frame of each harmonic, clamped to the buffer's ends, turned to the fixed frame
+    at tq (model.py, "History frame")."""
     size = hist_t.shape[0]
     last = (head + count - 1) % size
     if count == 1 or tq >= hist_t[last]:
         out[:] = hist[last, si]
-        return
-    first = head
-    if tq <= hist_t[first]:
-        out[:] = hist[first, si]
-        return
-    i0, i1, w = _bracket(hist_t, head, count, tq)
-    a = hist[i0, si]
-    b = hist[i1, si]
-    for g in range(out.shape[0]):
-        for m in range(out.shape[1]):
-            for k in range(out.shape[2]):
-                out[g, m, k] = (1.0 - w) * a[g, m, k] + w * b[g, m, k]
+    elif tq <= hist_t[head]:
+        out[:] = hist[head, si]
+    else:
+        i0, i1, w = _bracket(hist_t, head, count, tq)
+        a = hist[i0, si]
+        b = hist[i1, si]
+        for g in range(out.shape[0]):
+            for m in range(out.shape[1]):
+                for k in range(out.shape[2]):
+                    out[g, m, k] = (1.0 - w) * a[g, m, k] + w * b[g, m, k]
+    _to_fixed(out, wsh, tq, 0.0)
 
 
 @njit(cache=True)
@@ -148,12 +171,13 @@ def _cum_at(hist_t, hist, head, count, tq, si, g, m, k):
 
 
 @njit(cache=True)
-def _coef_avg(hist_t, hist, head, count, ta, tb, si, out):
-    """Time average of pressure set si over [ta, tb] from the running integrals (set si + 2):
-    the delayed pressure of a quadrature cell. A rotating blade-passage pattern, which the cell
-    cannot resolve, averages out instead of being aliased."""
+def _coef_avg(hist_t, hist, head, count, ta, tb, si, wsh, out):
+    """Time average of pressure set si over [ta, tb], the delayed pressure of a quadrature cell:
+    the blade-frame average from the running integrals (set si + 2), times the exact average of
+    the turn e^(i w t) over the cell (sinc), so a blade-passage pattern that the cell cannot
+    resolve averages out instead of being aliased."""
     if tb - ta < 1e-9 or count == 1:
-        _coef_at(hist_t, hist, head, count, 0.5 * (ta + tb), si, out)
+        _coef_at(hist_t, hist, head, count, 0.5 * (ta + tb), si, wsh, out)
         return
     inv = 1.0 / (tb - ta)
     for g in range(out.shape[0]):
@@ -161,6 +185,7 @@ def _coef_avg(hist_t, hist, head, count, ta, tb, si, out):
             for k in range(m, out.shape[2]):
                 out[g, m, k] = (_cum_at(hist_t, hist, head, count, tb, si + 2, g, m, k) -
                                 _cum_at(hist_t, hist, head, count, ta, si + 2, g, m, k)) * inv
+    _to_fixed(out, wsh, 0.5 * (ta + tb), 0.5 * (tb - ta))
 
 
 @njit(cache=True)
@@ -173,7 +198,7 @@ def _segment(x, y, z, s1, t, sp, ex, ez, vconv, vmode, hist_t, hist, head, count
     the rim or is reversed (below the plane), else 6.
     The history holds τ̂; Φ_p = Σ (τ̂/V) Φ uses today's mass flow (V_T for (0,1), vmode for the
     rest), the same V as the convection speed of the characteristic."""
-    p, pt, sdp, q, dq, val, gr, gz, gt, trig, cv, cg, cp, wk = w
+    p, pt, sdp, q, dq, val, gr, gz, gt, trig, cv, cg, cp, wk, wsh = w
     lx = ly = lz = 0.0
     dmin = 1e300
     for j in range(9):
@@ -192,7 +217,7 @@ def _segment(x, y, z, s1, t, sp, ex, ez, vconv, vmode, hist_t, hist, head, count
         s_hi = s1 * ub * ub
         if reverse:
             s, s_lo, s_hi = s1 - s, s1 - s_hi, s1 - s_lo
-        _coef_avg(hist_t, hist, head, count, t - s_hi / vconv, t - s_lo / vconv, sp, cp)
+        _coef_avg(hist_t, hist, head, count, t - s_hi / vconv, t - s_lo / vconv, sp, wsh, cp)
         for gg in range(cp.shape[0]):
             for mm in range(cp.shape[1]):
                 for kk in range(cp.shape[2]):
@@ -216,7 +241,7 @@ def _lifted(x, y, z, t, t_rest, fwd, ex, ez, zlift, vconv, vmode, hist_t, hist, 
             khat, imh, glt, glw, lu, lw, w):
     """ℓ at a point with z ≥ 0 for the forward (fwd) or adjoint field at time t (module doc).
     If the fluid was at rest before t_rest, the characteristic starts at x + V(t − t_rest)e."""
-    p, pt, sdp, q, dq, val, gr, gz, gt, trig, cv, cg, cp, wk = w
+    p, pt, sdp, q, dq, val, gr, gz, gt, trig, cv, cg, cp, wk, wsh = w
     sv, sg, sp = (0, 1, 4) if fwd else (2, 3, 5)
     lx = ly = lz = 0.0
     s1 = 0.0
@@ -224,8 +249,8 @@ def _lifted(x, y, z, t, t_rest, fwd, ex, ez, zlift, vconv, vmode, hist_t, hist, 
         s1 = min((zlift - z) / ez, max(0.0, vconv * (t - t_rest)))
         lx, ly, lz = _segment(x, y, z, s1, t, sp, ex, ez, vconv, vmode, hist_t, hist, head, count, nb,
                               mmax, khat, imh, glt, glw, lu, lw, w)
-    _coef_at(hist_t, hist, head, count, t - s1 / vconv, sv, cv)
-    _coef_at(hist_t, hist, head, count, t - s1 / vconv, sg, cg)
+    _coef_at(hist_t, hist, head, count, t - s1 / vconv, sv, wsh, cv)
+    _coef_at(hist_t, hist, head, count, t - s1 / vconv, sg, wsh, cg)
     cpsi, spsi = _basis(x + s1 * ex, y, z + s1 * ez, nb, mmax, khat, imh, glt, glw,
                         p, pt, sdp, q, dq, val, gr, gz, gt, trig, wk)
     a, b, c = _contract(cv, cg, nb, mmax, cpsi, spsi, val, gr, gz, gt, trig, True)
@@ -234,21 +259,22 @@ def _lifted(x, y, z, t, t_rest, fwd, ex, ez, zlift, vconv, vmode, hist_t, hist, 
 
 @njit(cache=True)
 def field_kernel(pts, chi, vconv, vmode, t, t_rest, zlift, below, hist_t, hist, head, count, nb, mmax,
-                 khat, imh, glt, glw, lu, lw, out):
+                 khat, imh, glt, glw, lu, lw, wsh, out):
     """ℓ at points pts[i, xyz] (W frame, /R) into out[i, xyz] (Peters' sign, /ΩR).
     hist[time, set, group, m, k] coefficient snapshots at times hist_t (ring buffer from head,
     count entries); nb = highest basis index k; vconv = convection speed V_T (/ΩR), vmode = mass
     flow of the other pressure modes; t_rest: the
     fluid was at rest before it (−inf: the oldest snapshot stands for all earlier times);
     below = 0: Fei's adjoint formula; 1: the characteristic (the disk-plane value at the foot of
-    the free-stream line, delayed, plus the delayed pressure integral below the plane)."""
+    the free-stream line, delayed, plus the delayed pressure integral below the plane);
+    wsh[m]: fixed-frame frequency of harmonic m, in which frame hist holds it (model.py)."""
     ex = -math.sin(chi)
     ez = math.cos(chi)
     shp = (mmax + 2, nb + 2)
     w = (np.zeros(shp), np.zeros(shp), np.zeros(shp), np.zeros(shp), np.zeros(shp),
          np.zeros(shp), np.zeros(shp), np.zeros(shp), np.zeros(shp), np.zeros((2, mmax + 1)),
          np.zeros(hist.shape[2:]), np.zeros(hist.shape[2:]), np.zeros(hist.shape[2:]),
-         np.zeros((4, 64)))
+         np.zeros((4, 64)), wsh)
     for i in range(pts.shape[0]):
         x, y, z = pts[i, 0], pts[i, 1], pts[i, 2]
         if not (math.isfinite(x) and math.isfinite(y) and math.isfinite(z)):
@@ -311,14 +337,13 @@ def field_lambda(model, pts_w: np.ndarray, zlift: float = 1.0,
     nb = model.kb - 1
     kh, imh = model_tables(model)
     out = np.empty_like(pts)
-    vt = max(model.v_t, 1e-6)
-    vm = max(model.v_m, 1e-6) if model.mass_flow == "peters_he" else vt
+    vt, vm = model.field_speeds()
     if below not in ("fei", "characteristic"):
         raise ValueError(f"below must be 'fei' or 'characteristic', got {below!r}")
     field_kernel(pts, model.chi, vt, vm, model.t, model.t_rest, zlift, 0 if below == "fei" else 1,
                  model.hist_t, model.hist,
                  model.hist_head, model.hist_count, nb, model.mmax, kh, imh, GL_T, GL_W,
-                 lu, lw, out)
+                 lu, lw, np.asarray(model.wshift, float), out)
     return out
 
 

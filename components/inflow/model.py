@@ -6,6 +6,23 @@ Two state sets share one loading τ (DESIGN.md §5.3, INFLOW-APPENDIX.md §6):
 - Morillo a (odd + even states): M ȧ + D V L̃⁻¹ M a = ½ D τ — the field off the disk.
 In hover their steady solutions agree exactly (a = A⁻¹α). Everything is dimensionless: lengths/R,
 velocities/ΩR, time t̄ = Ωt; the wind frame W (INFLOW-APPENDIX.md §1).
+
+History frame. The field below the disk and near it reads the coefficients at earlier times from
+a ring buffer (field.py). Behind a B-bladed rotor the harmonics m ≥ B turn with the blades: in the
+fixed frame they oscillate at mΩ, several times per buffer interval for the high harmonics, and
+delays reach several revolutions, beyond the buffer. So each harmonic is stored in the frame
+where its dominant content is steady (harmonic_shifts: the blade frame for m = jB in hover) and
+turned back at the time it is read: interpolation is then exact for a rotor in a steady periodic
+state, clamping to an end of the buffer continues it periodically, and a cell average of a
+turning pattern gets its exact sinc factor instead of a residue of the oscillation. Without this
+the field 1-2 R below a 3-bladed rotor swung by several λ_m from step to step.
+
+Field states. Morillo's even states add a slow mode of their own (3.6 revolutions in hover at
+N = 6, against 1.6 for the Peters-He mean inflow): with them the field 0.2 R above and below a
+rotor still crept by 1 % per revolution after ten. field_states = "hybrid" reads, for the harmonics that are steady in the fixed frame, the steady Morillo
+solution of the loading at the delayed time instead (exact in a steady state, a lag
+approximation in transients; the blade-passage harmonics keep their dynamic states, whose
+apparent mass matters at mΩ).
 """
 from __future__ import annotations
 
@@ -21,8 +38,13 @@ from .special import pbar_table
 CHI_MAX = math.radians(89.0)   # skew cap: the Fei mapping s₀ = −z/cos χ needs cos χ > 0
 V_FLOOR = 1e-6                 # mass-flow floor (zero thrust in still air)
 WINDMILL_LIMIT = 0.01          # λ_f + λ_m below −0.01 (upward flow, 1 % of tip speed): error
+FIELD_SPEED_FLOOR = 0.5         # off-disk field speeds >= this fraction of the quasi-steady ones
 LOADING_FILTERS = ("half_last", "none")
 MASS_FLOWS = ("peters_he", "uniform")
+# the Morillo states the off-disk field reads: the dynamic ones; the steady solution of the
+# loading at that time (M⁻¹L̃ τ̂/V); or "hybrid": steady for the harmonics that are steady in the
+# fixed frame (harmonic_shifts w_m = 0), dynamic for the blade-passage ones (module doc)
+FIELD_STATES = ("dynamic", "quasi_steady", "hybrid")
 
 
 class InflowRangeError(ValueError):
@@ -75,9 +97,13 @@ class FiniteStateInflow:
 
     def __init__(self, n_order: int = 12, max_harmonic: int | None = None,
                  loading_filter: str = "half_last", mass_flow: str = "peters_he",
-                 history_revs: float = 4.0, history_size: int = 256):
+                 history_revs: float = 4.0, history_size: int = 256,
+                 n_blades: int | None = None, field_states: str = "dynamic"):
         if loading_filter not in LOADING_FILTERS:
             raise ValueError(f"loading_filter {loading_filter!r} is not one of {LOADING_FILTERS}")
+        if field_states not in FIELD_STATES:
+            raise ValueError(f"field_states {field_states!r} is not one of {FIELD_STATES}")
+        self.field_states = field_states
         if mass_flow not in MASS_FLOWS:
             raise ValueError(f"mass_flow {mass_flow!r} is not one of {MASS_FLOWS}")
         # "peters_he": V for every state but (0,1) (DESIGN.md §5.3; V = 2λ_m in hover: the
@@ -99,6 +125,8 @@ class FiniteStateInflow:
         self.k_adj = tuple(mx.k_adjoint(g) for g in self.groups)
         self.sigma_zeta = tuple(mx.psi_coefficients(g) for g in self.groups)
         self.filter = self._filter_weights(loading_filter)
+        self.n_blades = None if n_blades is None else int(n_blades)
+        self.wshift = harmonic_shifts(self.mmax, self.n_blades)
         self.i01 = self.groups[0].index(0, 1)
         # states
         # all states in one vector (blocks: α cos, α sin, a cos, a sin); the tuples are views
@@ -274,8 +302,7 @@ class FiniteStateInflow:
             slot = (self.hist_head + self.hist_count - 1) % self.history_size
             raw = self.__dict__.setdefault("_raw", {})
             x_old = raw[slot][0] if slot in raw else self.x_all.copy()
-            raw[slot] = (x_old, tuple(t.copy() for t in self.tau_hat), self.v_t,
-                         self.v_m if self.mass_flow == "peters_he" else self.v_t)
+            raw[slot] = (x_old, tuple(t.copy() for t in self.tau_hat), *self.field_speeds())
         ct = 4 / math.sqrt(3) * float(self.tau_hat[0][self.i01])   # τ̂_1^0 = (√3/4) C_T
         self._update_mass_flow(self.lambda_m_from_states(), ct)
         pr = self._prop
@@ -353,11 +380,18 @@ class FiniteStateInflow:
         v_t = self.v_t if v_t is None else v_t
         v_m = (self.v_m if self.mass_flow == "peters_he" else self.v_t) if v_m is None else v_m
         o = self.offsets
+        qs = self.field_states
         for gi, g in enumerate(self.groups):
             if g.size == 0:
                 continue
             val, grad = self._place[gi]
             a = x_all[o[2 + gi]:o[3 + gi]]
+            if qs != "dynamic":
+                v = np.full(g.size, v_m)
+                if gi == 0:
+                    v[self.i01] = v_t
+                a_qs = self.cinv[2 + gi] @ (tau_hat[gi] / v)
+                a = a_qs if qs == "quasi_steady" else np.where(self.wshift[g.m] == 0, a_qs, a)
             delta = self.e_adj[gi] @ a
             p = tau_hat[gi]
             out[0, gi] = val @ a
@@ -367,6 +401,45 @@ class FiniteStateInflow:
             out[4, gi] = val @ p
             out[5, gi] = val @ (self.k_adj[gi] * p)
         return out.reshape(6, 2, self.mmax + 1, self.kb)
+
+    def field_speeds(self) -> tuple[float, float]:
+        """(V_T, V) of the off-disk field: the convection speed of the wake and the mass flow of
+        the modes other than (0,1): the dynamic values, but at least FIELD_SPEED_FLOOR (½) of the
+        quasi-steady ones of the current thrust (Glauert). A start from zero states would
+        otherwise put the wake at the mass-flow floor, where the pressure potential τ̂/V and the
+        steady states are unbounded; ordinary transients (a doubled thrust: √2) stay above it,
+        and in a steady state both are the dynamic values (λ_m from the states equals Glauert's)."""
+        vt, vm = self.v_t, (self.v_m if self.mass_flow == "peters_he" else self.v_t)
+        # |C_T|: a rotor pushed to negative thrust by another one's wake (start-up) keeps a
+        # finite field speed too; the wake model itself assumes flow toward −z
+        ct = abs(4 / math.sqrt(3) * float(self.tau_hat[0][self.i01]))
+        if ct > 0:
+            lm = glauert_lambda_m(ct, self.mu, self.lambda_f)
+            lam = max(self.lambda_f + lm, 0.0)
+            vq = max(math.hypot(self.mu, lam), V_FLOOR)
+            if vt < FIELD_SPEED_FLOOR * vq:
+                vt = FIELD_SPEED_FLOOR * vq
+                vm = max(vm, FIELD_SPEED_FLOOR * (self.mu ** 2 + lam * (lam + lm)) / vq) \
+                    if self.mass_flow == "peters_he" else vt
+        return max(vt, 1e-6), max(vm, 1e-6)
+
+    def delayed_coefficients(self, t_bar: float) -> np.ndarray:
+        """Coefficient sets 0-5 (layout as coefficients()) at an earlier time t̄ from the ring
+        buffer: linear in the blade frame of each harmonic (module doc), clamped to the
+        buffer's ends (a periodic continuation for a rotor in a steady periodic state)."""
+        self.sync_history()
+        size, head, c = self.history_size, self.hist_head, self.hist_count
+        order = [(head + i) % size for i in range(c)]
+        ts = self.hist_t[order]
+        if c == 1 or t_bar >= ts[-1]:
+            h = self.hist[order[-1], :6]
+        elif t_bar <= ts[0]:
+            h = self.hist[order[0], :6]
+        else:
+            j = int(np.searchsorted(ts, t_bar, side="right"))
+            w = (t_bar - ts[j - 1]) / (ts[j] - ts[j - 1])
+            h = (1 - w) * self.hist[order[j - 1], :6] + w * self.hist[order[j], :6]
+        return rotate_harmonics(h, self.wshift, t_bar)
 
     def reset_history(self, rest: bool = False):
         """Restart the ring buffer at the current state. rest=True: the fluid was at rest before
@@ -395,15 +468,15 @@ class FiniteStateInflow:
         self.hist_t[slot] = self.t
         # the raw state is kept; coefficients are formed lazily (sync_history) when a field is read
         raw = self.__dict__.setdefault("_raw", {})
-        raw[slot] = (self.x_all.copy(), tuple(t.copy() for t in self.tau_hat), self.v_t,
-                     self.v_m if self.mass_flow == "peters_he" else self.v_t)
+        raw[slot] = (self.x_all.copy(), tuple(t.copy() for t in self.tau_hat), *self.field_speeds())
 
     def sync_history(self):
         """Form the coefficient snapshots of every slot written since the last field evaluation."""
         raw = self.__dict__.get("_raw")
         if raw:
             for slot, (x, tau, vt, vm) in raw.items():
-                self.hist[slot, :6] = self.coefficients(x, tau, vt, vm)
+                self.hist[slot, :6] = rotate_harmonics(self.coefficients(x, tau, vt, vm),
+                                                       self.wshift, -self.hist_t[slot])
             # running integrals ∫ τ̂ dt̄ (trapezoid) in chronological order from the first
             # rewritten slot (rewritten slots are always the newest ones)
             size = self.history_size
@@ -418,6 +491,33 @@ class FiniteStateInflow:
                     dt = self.hist_t[sl] - self.hist_t[pv]
                     self.hist[sl, 6:] = self.hist[pv, 6:] + 0.5 * dt * (self.hist[pv, 4:6] + self.hist[sl, 4:6])
             raw.clear()
+
+
+def harmonic_shifts(mmax: int, n_blades: int | None) -> np.ndarray:
+    """Fixed-frame frequency w_m (in units of Ω, an integer) of the dominant content of each
+    harmonic m of a B-bladed rotor's loading and wake (module doc): with blade loads
+    Σ_k L_k e^(ikψ_b), harmonic m of the disk carries only blade harmonics k ≡ m (mod B), at the
+    fixed-frame frequencies (k − m)Ω; the smallest |k| (the largest L_k) is k = m − B·round(m/B),
+    so w_m = −B·round(m/B). In hover (k = 0 only) harmonic m = jB rotates with the blades, w = −m.
+    No blades (an actuator disk, steady loading): w_m = 0."""
+    m = np.arange(mmax + 1)
+    if not n_blades:
+        return np.zeros(mmax + 1)
+    return -float(n_blades) * np.floor(m / n_blades + 0.5)
+
+
+def rotate_harmonics(coef: np.ndarray, wshift: np.ndarray, t_bar: float) -> np.ndarray:
+    """Coefficients [..., group (cos, sin), m, k] multiplied, harmonic by harmonic, by e^(i w_m t̄)
+    with C = c − i s (the field c cos mψ + s sin mψ = Re(C e^(imψ))): t̄ > 0 goes from the blade
+    frame to the fixed one, −t̄ back. A pattern that turns with the blades is constant in the
+    blade frame, so the ring buffer interpolates and extrapolates it exactly there."""
+    ph = wshift * t_bar
+    cs, sn = np.cos(ph)[:, None], np.sin(ph)[:, None]
+    c, s = coef[..., 0, :, :], coef[..., 1, :, :]
+    out = np.empty_like(coef)
+    out[..., 0, :, :] = c * cs + s * sn
+    out[..., 1, :, :] = s * cs - c * sn
+    return out
 
 
 def glauert_lambda_m(ct: float, mu: float, lambda_f: float) -> float:
