@@ -39,7 +39,7 @@ class Inflow(InflowBase):
         "density": Field(float, unit="kg m^-3", default=1.225, positive=True, doc="air density"),
         "mass_flow": Field(str, default="peters_he", choices=("peters_he", "uniform"),
                            doc="mass-flow parameter of the higher states (DESIGN.md §5.3)"),
-        "field_states": Field(str, default="dynamic", choices=("dynamic", "hybrid", "quasi_steady"),
+        "field_states": Field(str, default="hybrid", choices=("hybrid", "dynamic", "quasi_steady"),
                               doc="Morillo states of the off-disk field: steady solution for the "
                                   "harmonics steady in the fixed frame, dynamic for blade-passage "
                                   "ones (hybrid), or all dynamic / all quasi-steady"),

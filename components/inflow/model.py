@@ -387,9 +387,11 @@ class FiniteStateInflow:
             val, grad = self._place[gi]
             a = x_all[o[2 + gi]:o[3 + gi]]
             if qs != "dynamic":
-                v = np.full(g.size, v_m)
+                # the steady solution of this loading: at its own quasi-steady mass flow
+                vq_t, vq_m = self.quasi_steady_speeds(tau_hat)
+                v = np.full(g.size, vq_m)
                 if gi == 0:
-                    v[self.i01] = v_t
+                    v[self.i01] = vq_t
                 a_qs = self.cinv[2 + gi] @ (tau_hat[gi] / v)
                 a = a_qs if qs == "quasi_steady" else np.where(self.wshift[g.m] == 0, a_qs, a)
             delta = self.e_adj[gi] @ a
@@ -401,6 +403,16 @@ class FiniteStateInflow:
             out[4, gi] = val @ p
             out[5, gi] = val @ (self.k_adj[gi] * p)
         return out.reshape(6, 2, self.mmax + 1, self.kb)
+
+    def quasi_steady_speeds(self, tau_hat) -> tuple[float, float]:
+        """(V_T, V) of the steady state of loading τ̂ in the current free stream (Glauert's λ_m
+        for its |C_T|)."""
+        ct = abs(4 / math.sqrt(3) * float(tau_hat[0][self.i01]))
+        lm = glauert_lambda_m(ct, self.mu, self.lambda_f)
+        lam = max(self.lambda_f + lm, 0.0)
+        vt = max(math.hypot(self.mu, lam), V_FLOOR)
+        vm = max((self.mu ** 2 + lam * (lam + lm)) / vt, V_FLOOR) if self.mass_flow == "peters_he" else vt
+        return vt, vm
 
     def field_speeds(self) -> tuple[float, float]:
         """(V_T, V) of the off-disk field: the convection speed of the wake and the mass flow of
