@@ -60,11 +60,7 @@ def test_coaxial_hover_spl_map_is_axisymmetric(quick_runs, case, rotor):
     assert spread.max() < AXISYMMETRY_DB, spread
 
 
-@pytest.mark.parametrize("config", [
-    pytest.param("coaxial_hover", marks=pytest.mark.xfail(
-        strict=False, reason="the interacting hover trim has not converged in the 8 reduced-"
-        "resolution revolutions (36.4 vs 39.8 kN); it converges at full resolution")),
-    "coaxial_forward"])
+@pytest.mark.parametrize("config", ["coaxial_hover", "coaxial_forward"])
 def test_coaxial_cases_are_trimmed_to_the_same_total_thrust(quick_runs, config):
     """Seed 000 §4.2: the interacting total thrust equals the non-interacting one (within 3 %:
     at the reduced resolution the trim makes one update, after 3 revolutions of settling)."""
