@@ -318,3 +318,75 @@ def qbar(n: int, m: int, eta) -> np.ndarray:
 def dqbar(n: int, m: int, eta) -> np.ndarray:
     """dQ̄_n^m/dη for an array of η ≥ 0 (slow, for tests)."""
     return _qbar_values(n, m, eta, derivative=True)
+
+
+# ---------------------------------------------------------------- fast Q̄ (field.py hot path)
+# Q̄_n^m at the top two indices from a table in θ = atan η, then the backward recurrence (stable:
+# Q̄ is its dominant solution going down), instead of Miller's recursion from k ≫ n and the
+# quadrature of Q̄_m^m. Tabulated: g_j^m(θ) = Q̄_(ntop−j)^m(i tan θ) / cos^(ntop−j+1) θ, smooth
+# on [0, π/2] (analytic in η and in cot²θ at η → ∞, where Q̄_n ∝ η^(−n−1)).
+QTOP_PANELS = 1024
+QTOP_POINTS = 8          # local Lagrange interpolation on the uniform θ grid (degree 7)
+_QTOP: dict = {}
+
+
+def qbar_top_table(nmax: int, mmax: int, n_panels: int = QTOP_PANELS) -> np.ndarray:
+    """g[i, m, j] = Q̄_(ntop−j)^m(i η_i)(1+η_i²)^((ntop−j+1)/2), ntop = nmax + 1, j = 0, 1, at
+    θ_i = i (π/2)/n_panels, η_i = tan θ_i (η = 1e7 for θ = π/2), from :func:`qbar_table`."""
+    ntop = nmax + 1
+    if mmax > ntop - 1:
+        raise ValueError(f"qbar_top_table: need mmax <= nmax, got mmax={mmax}, nmax={nmax}")
+    key = (nmax, mmax, n_panels)
+    if key not in _QTOP:
+        kh, imh = khat_table(ntop + 1, mmax), im_half_pi_table(mmax)
+        q = np.zeros((mmax + 1, ntop + 2))
+        dq = np.zeros_like(q)
+        work = np.zeros((4, 64))
+        th = np.linspace(0.0, 0.5 * math.pi, n_panels + 1)
+        eta = np.tan(th)
+        eta[-1] = 1e7
+        g = np.zeros((n_panels + 1, mmax + 1, 2))
+        for i, e in enumerate(eta):
+            qbar_table(float(e), ntop, mmax, kh, imh, GL_T, GL_W, q, dq, work)
+            for j in range(2):
+                g[i, :, j] = q[:, ntop - j] * (1.0 + e * e) ** (0.5 * (ntop - j + 1))
+        _QTOP[key] = g
+    return _QTOP[key]
+
+
+@njit(cache=True)
+def qbar_fast(eta, nmax, mmax, khat, gtab, mact, q, dq, lw):
+    """As :func:`qbar_table` (same layouts, q up to nmax + 1, dq up to nmax) for the harmonics
+    with mact[m] != 0, from the table g = :func:`qbar_top_table` (nmax, mmax). lw: scratch
+    (≥ QTOP_POINTS)."""
+    ntop = nmax + 1
+    npan = gtab.shape[0] - 1
+    npt = lw.shape[0]
+    th = math.atan(eta)
+    tt = th * (npan / (0.5 * math.pi))
+    i0 = min(max(int(tt) - npt // 2 + 1, 0), npan + 1 - npt)
+    x = tt - i0
+    for j in range(npt):
+        wj = 1.0
+        for l in range(npt):
+            if l != j:
+                wj *= (x - l) / (j - l)
+        lw[j] = wj
+    opq = 1.0 + eta * eta
+    c = 1.0 / math.sqrt(opq)
+    c1 = c ** ntop           # cos^(ntop) θ, for j = 1
+    c0 = c1 * c
+    for m in range(mmax + 1):
+        if mact[m] == 0:
+            continue
+        a = 0.0
+        b = 0.0
+        for j in range(npt):
+            a += lw[j] * gtab[i0 + j, m, 0]
+            b += lw[j] * gtab[i0 + j, m, 1]
+        q[m, ntop] = a * c0
+        q[m, ntop - 1] = b * c1
+        for n in range(ntop - 1, m, -1):
+            q[m, n - 1] = q[m, n + 1] + (2.0 * n + 1.0) * khat[m, n] * eta * q[m, n]
+        for n in range(m, nmax + 1):
+            dq[m, n] = -((n + 1.0) * eta * q[m, n] + q[m, n + 1] / khat[m, n]) / opq
