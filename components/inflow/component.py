@@ -66,6 +66,9 @@ class Inflow(InflowBase):
             Variable("x_hub_b", "input", "m", (3,), "hub position in B"),
             Variable("R_bh", "input", "1", (3, 3), "rotation hub → body", start=np.eye(3)),
             Variable("v_air_hub_b", "input", "m/s", (3,), "air velocity relative to the hub, in B"),
+            Variable("v_others_b", "input", "m/s", (nb, ne, 3),
+                     "velocity induced by the other rotors at the own elements, in B: its mean "
+                     "through the disk joins the mass flow the wake convects with", start=np.zeros((nb, ne, 3))),
             Variable("v_elem_b", "output", "m/s", (nb, ne, 3),
                      "induced velocity at the own elements [blade, element, xyz], in B", group="velocity"),
             *self._probe_variables(params),
@@ -89,7 +92,20 @@ class Inflow(InflowBase):
         psi_w = np.asarray(self["azimuth"], float) - self.beta
         scale = self.rho * omega ** 2 * self.radius ** 3
         tau = self.model.tau_from_blades(lift / scale, rbar, drbar, psi_w)
-        return omega, mu, lam_f, rbar, psi_w, tau
+        return omega, mu, lam_f + self._others_through_disk(rbar, drbar, omega_r), rbar, psi_w, tau
+
+    def _others_through_disk(self, rbar, drbar, omega_r):
+        """Area-weighted mean (weights r̄ dr̄) of the other rotors' induced velocity through the
+        disk, toward −z_h, /ΩR: added to λ_f for the mass flow and skew (components/rotor/
+        scenario.py, wake_mass_flow)."""
+        v = np.asarray(self["v_others_b"], float)
+        if not v.any():
+            return 0.0
+        if not np.all(np.isfinite(v)):
+            raise ComponentError(f"{self.name}: input v_others_b has a non-finite value")
+        w = rbar * drbar
+        normal = -(v @ self.r_bh[:, 2])                    # [blade, element], toward −z_h
+        return float(np.sum(normal * w[None, :]) / (normal.shape[0] * np.sum(w))) / omega_r
 
     def initialize(self, t0):
         self.model.t = 0.0

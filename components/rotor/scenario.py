@@ -15,10 +15,17 @@ flight, trim and acoustics components when there are any.
     pairs = [["lower", "upper"]]   # optional explicit list of [ON, BY] pairs; default: all
     off = [["upper", "lower"]]     # pairs removed from the default
     on = [["main", "tail"]]        # pairs added (the default leaves out BY = tail rotors)
+    wake_mass_flow = "total"       # or "own": what each wake convects with (below)
 
 Interaction follows seed 000 eqs. (2)-(3): the induced velocity on rotor i is
 V_Ri = V_ii + sum_j V_ij, V_ij computed by rotor j's inflow at rotor i's element positions (its
 probe set named i); the orchestrator sums the connections into ``v_induced_b``.
+
+The same V_ij also reach rotor i's inflow (input ``v_others_b``) when wake_mass_flow = "total"
+(default): rotor i's wake then convects with its own and the other rotors' inflow through its
+disk, as the flow through it does (momentum theory of a rotor in another's slipstream). With
+"own", each wake convects with its own inflow only while the velocities add (a pure
+superposition; it overstates the mutual induction of a close coaxial pair: docs/signals.md).
 """
 from __future__ import annotations
 
@@ -78,7 +85,7 @@ def interaction_pairs(interactions: dict, names: list[str], kinds: dict) -> list
     """Ordered (on, by) pairs: velocity induced ON rotor ``on`` BY rotor ``by``'s wake."""
     if not isinstance(interactions, dict):
         raise ScenarioError("expected a table", key="interactions")
-    known = {"enabled", "pairs", "off", "on"}
+    known = {"enabled", "pairs", "off", "on", "wake_mass_flow"}
     for k in interactions:
         if k not in known:
             raise ScenarioError(f"unknown key {k!r}; valid keys here: {', '.join(sorted(known))}",
@@ -98,6 +105,18 @@ def interaction_pairs(interactions: dict, names: list[str], kinds: dict) -> list
         if p not in pairs:
             pairs.append(p)
     return pairs
+
+
+WAKE_MASS_FLOWS = ("total", "own")
+
+
+def wake_mass_flow(interactions) -> str:
+    """[interactions] wake_mass_flow (module doc), checked."""
+    v = interactions.get("wake_mass_flow", "total") if isinstance(interactions, dict) else "total"
+    if v not in WAKE_MASS_FLOWS:
+        raise ScenarioError(f"expected one of {', '.join(map(repr, WAKE_MASS_FLOWS))}, got {v!r}",
+                            key="interactions.wake_mass_flow")
+    return v
 
 
 def _components_of_type(raw: dict, type_name: str) -> dict[str, dict]:
@@ -187,9 +206,12 @@ def expand_rotors(value, context) -> Expansion:
     for n in order:
         conns += [(f"{n}.{v}", f"{inflow_name(n)}.{v}") for v in ROTOR_TO_INFLOW]
         conns.append((f"{inflow_name(n)}.v_elem_b", f"{n}.v_induced_b"))
+    total = wake_mass_flow(raw.get("interactions", {})) == "total"
     for on, by in pairs:
         conns.append((f"{on}.x_elem_b", f"{inflow_name(by)}.probe_{on}_x_b"))
         conns.append((f"{inflow_name(by)}.v_probe_{on}_b", f"{on}.v_induced_b"))
+        if total:
+            conns.append((f"{inflow_name(by)}.v_probe_{on}_b", f"{inflow_name(on)}.v_others_b"))
     conns += _vehicle_wiring(raw, order)
     conns += _trim_wiring(trims, order)
     conns += _acoustics_wiring(raw, order)

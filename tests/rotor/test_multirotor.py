@@ -64,13 +64,11 @@ def test_noninteracting_coaxial_rotors_are_mirror_images_and_meet_the_trim():
 
 
 HOVER = {"rotors.0.inflow": {"n_order": 6}, "rotors.1.inflow": {"n_order": 6}}
-# coupled hover: the upper rotor's wake unloads the lower one, which needs about 2 deg more
-# collective; starting near the trim (and with damped steps: the blade-element Jacobian ignores
-# the interaction) the trim reaches the total thrust to 1-2 % within the 16 revolutions (the
-# coupled wakes still drift by about 1 % between evaluations at this resolution)
-HOVER_COUPLED = {**HOVER, "components.trim.initial_deg": {"upper.theta0": 10.8, "lower.theta0": 12.5},
-                 "components.trim.settle_revs": 3.0, "components.trim.max_step_deg": 0.5,
-                 "components.trim.tolerance": 0.01}
+# coupled hover: the upper rotor's wake unloads the lower one, which needs about 1.5 deg more
+# collective; starting near the trim (with damped steps: the blade-element Jacobian ignores the
+# interaction) the trim converges within the 16 revolutions
+HOVER_COUPLED = {**HOVER, "components.trim.initial_deg": {"upper.theta0": 9.0, "lower.theta0": 10.5},
+                 "components.trim.settle_revs": 3.0, "components.trim.max_step_deg": 0.5}
 FORWARD = {"rotors.0.inflow": {"n_order": 2}, "rotors.1.inflow": {"n_order": 2},
            "components.trim.settle_revs": 1.0}
 
@@ -102,32 +100,35 @@ def test_upper_rotor_induces_more_on_the_lower_than_the_reverse_in_forward_fligh
 
 def test_upper_rotor_induces_more_on_the_lower_than_the_reverse_in_hover():
     sc, rec, last, per_rev = _coax("coaxial_hover", revs=16, extra=HOVER_COUPLED)
-    total = last[("upper", "thrust")] + last[("lower", "thrust")]
-    assert total == pytest.approx(40000.0, rel=0.02)          # trimmed (to the 1-2 % drift)
+    assert sc.system.components["trim"]["converged"] == 1.0
     down_on_lower = -last["on_lower_by_upper"][..., 2].mean()
     down_on_upper = -last["on_upper_by_lower"][..., 2].mean()
     assert down_on_lower > down_on_upper > 0.0
-    # hover inflow stays axisymmetric: every blade sees the same inflow, steady over a rev
+    # hover inflow stays axisymmetric: every blade sees the same inflow, and the disk-mean
+    # inflow is steady but for the blade crossings: 2B = 6 of them per revolution (3 + 3
+    # counter-rotating blades), so its only harmonics are multiples of 6/rev
     for n in ("upper", "lower"):
         w = np.array(rec[(n, "v_induced_b")][-per_rev:])[..., 2]      # [time, blade, element]
         np.testing.assert_allclose(w[:, 1:], w[:, :1].repeat(w.shape[1] - 1, axis=1),
                                    rtol=0.02, atol=0.02 * np.abs(w).max())
-        assert np.std(w.mean(axis=(1, 2))) < 0.02 * np.abs(w.mean())
+        amp = np.abs(np.fft.rfft(w.mean(axis=(1, 2)))) * 2 / per_rev      # harmonic amplitudes
+        crossing = amp[6::6]
+        other = np.delete(amp[1:], np.arange(5, amp.size - 1, 6))
+        print(f"{n}: mean inflow {w.mean():.2f} m/s, 6/rev {crossing[0]:.3f} m/s, "
+              f"largest other harmonic {other.max():.4f} m/s")
+        assert crossing.max() < 0.1 * np.abs(w.mean())
+        assert other.max() < 0.005 * np.abs(w.mean())
 
 
-@pytest.mark.xfail(strict=False, reason="kappa = 1.90 at this resolution: each rotor's wake "
-                   "convects at its own mass flow while the two induced fields add linearly (seed "
-                   "000 eqs. 2-3), which overstates the mutual induction; momentum theory gives "
-                   "1.28-1.41 (components/inflow: the other rotor's inflow in the mass flow)")
 def test_coaxial_hover_induced_power_interference_factor_is_between_one_and_root_two():
     _, _, with_i, _ = _coax("coaxial_hover", revs=16, extra=HOVER_COUPLED)
     _, _, without, _ = _coax("coaxial_hover_noninteracting", revs=12, extra=HOVER)
     total_t = with_i[("upper", "thrust")] + with_i[("lower", "thrust")]
     total_t0 = without[("upper", "thrust")] + without[("lower", "thrust")]
-    assert total_t == pytest.approx(total_t0, rel=0.02)          # trimmed to the same thrust
+    assert total_t == pytest.approx(total_t0, rel=0.01)          # trimmed to the same thrust
     p_pair = with_i[("upper", "power_induced")] + with_i[("lower", "power_induced")]
     p_iso = without[("upper", "power_induced")] + without[("lower", "power_induced")]
-    # at exactly equal thrust (momentum theory: induced power ∝ T^1.5 for the remaining ≤ 2 %)
+    # at exactly equal thrust (momentum theory: induced power ∝ T^1.5 for the remaining ≤ 1 %)
     kappa_int = p_pair / p_iso * (total_t0 / total_t) ** 1.5
     print(f"coaxial hover induced-power interference factor: {kappa_int:.4f}")
     assert 1.0 < kappa_int < math.sqrt(2.0)

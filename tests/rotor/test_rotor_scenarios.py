@@ -40,7 +40,19 @@ def test_coaxial_rotors_each_get_an_inflow_and_see_each_other():
 def test_noninteracting_variant_has_no_cross_wiring_but_the_same_rotors():
     a, b = _expand("coaxial_hover"), _expand("coaxial_hover_noninteracting")
     assert _probe_links(b) == []
-    assert len(_probe_links(a)) == 4
+    assert len(_probe_links(a)) == 6      # 2 probe sets, their velocities to rotor and inflow
+    # wake_mass_flow = "total": each inflow's mass flow hears the other rotor's inflow too
+    assert ("upper_inflow.v_probe_lower_b", "lower_inflow.v_others_b") in a.connections
+    assert ("lower_inflow.v_probe_upper_b", "upper_inflow.v_others_b") in a.connections
+
+    def own(raw):
+        raw["interactions"]["wake_mass_flow"] = "own"
+    assert not [c for c in _expand("coaxial_hover", own).connections if c[1].endswith("v_others_b")]
+
+    def bad(raw):
+        raw["interactions"]["wake_mass_flow"] = "both"
+    with pytest.raises(ScenarioError, match="wake_mass_flow"):
+        _expand("coaxial_hover", bad)
     for n in ("upper", "lower"):
         assert a.components[n] == b.components[n]
 
