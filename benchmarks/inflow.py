@@ -3,8 +3,10 @@
 - state update time per step (both state sets, steady operation: no propagator rebuild) and the
   propagator rebuild time (when V moves by more than 2 % or χ changes);
 - field evaluation throughput (points/s, one core) of the numba kernel for points far above the
-  disk, near the plane above (exact lift) and below (Fei), against a plain-numpy evaluation of the
-  same Morillo series (ℓ_z above the disk, vectorised over points) in the same run.
+  disk, near the plane above (exact lift) and below (characteristic), against a plain-numpy
+  evaluation of the same Morillo series (ℓ_z above the disk, vectorised over points) and against
+  the exact reference kernel (field_lambda(exact=True), the kernel before the fast path) in the
+  same run.
 
 Run: python benchmarks/inflow.py [--n-order N] [--points P]
 """
@@ -120,17 +122,23 @@ def main(argv=None):
     far = np.column_stack([rng.uniform(-2, 2, n), rng.uniform(-2, 2, n), rng.uniform(1.0, 3.0, n)])
     near = np.column_stack([rng.uniform(-1.5, 1.5, n), rng.uniform(-1.5, 1.5, n), rng.uniform(0.0, 1.0, n)])
     below = np.column_stack([rng.uniform(-1.5, 1.5, n), rng.uniform(-1.5, 1.5, n), rng.uniform(-2.0, 0.0, n)])
+    rate_np = _rate(lambda: numpy_vz_above(m, far), n)
+    centre = abs(field_lambda(m, np.zeros((1, 3)), exact=True)[0, 2])
+    # exact=True is the evaluation of the kernel before the fast path (same code: Miller's Q̄
+    # at every node, per-entry bracketing of the delayed coefficients), timed in the same run
     for label, pts in (("above, z >= z_lift (series)", far), ("above, 0 <= z < z_lift (lift)", near),
                        ("below (characteristic + lift)", below)):
         rate = _rate(lambda: field_lambda(m, pts), n)
-        print(f"field, numba kernel, {label:32s}: {rate:12.3e} points/s")
-    rate_np = _rate(lambda: numpy_vz_above(m, far), n)
+        rate_old = _rate(lambda: field_lambda(m, pts, exact=True), n)
+        err = np.max(np.abs(field_lambda(m, pts) - field_lambda(m, pts, exact=True))) / centre
+        print(f"field, numba kernel, {label:32s}: {rate:12.3e} points/s ({rate / rate_np:5.2f}x numpy, "
+              f"{rate / rate_old:4.1f}x the exact kernel {rate_old:9.3e}; max difference {err:.0e} "
+              f"of the centre value)")
     vz_np = numpy_vz_above(m, far)
     vz_nb = field_lambda(m, far)[:, 2]
     rel = np.max(np.abs(vz_np - vz_nb)) / np.max(np.abs(vz_nb))
-    rate_nb_z = _rate(lambda: field_lambda(m, far), n)
     print(f"plain numpy, l_z only, same points above         : {rate_np:12.3e} points/s "
-          f"(numba all 3 components: {rate_nb_z / rate_np:.1f}x; max difference {rel:.1e})")
+          f"(max difference {rel:.1e})")
 
 
 if __name__ == "__main__":

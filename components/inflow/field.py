@@ -204,6 +204,7 @@ def _series_fast(x, y, z, cval, cgrad, use_val, mact, nb, mmax, cst, qtab, col, 
     cpsi, spsi = (x / rr, y / rr) if rr > 0.0 else (1.0, 0.0)
     s = math.sqrt(max(0.0, 1.0 - nu * nu))
     opq = 1.0 + eta * eta
+    iopq = 1.0 / opq
     u = math.sqrt(opq)
     iu = 1.0 / u
     inv = 1.0 / (nu * nu + eta * eta)
@@ -277,7 +278,7 @@ def _series_fast(x, y, z, cval, cgrad, use_val, mact, nb, mmax, cst, qtab, col, 
         a0 = a1 = b0 = b1 = t0 = t1 = w0 = w1 = 0.0
         for k in range(m, nb + 1):
             qk = q[k]
-            dqk = -((k + 1.0) * eta * qk + q[k + 1] * cst[7, m, k]) / opq
+            dqk = -((k + 1.0) * eta * qk + q[k + 1] * cst[7, m, k]) * iopq
             c0g = cgrad[0, m, k]
             c1g = cgrad[1, m, k]
             sq = sdp[k] * qk
@@ -552,7 +553,7 @@ def field_kernel(pts, chi, vconv, vmode, t, t_rest, zlift, below, hist_t, hist, 
                 # the fluid at x was still below the plane at t_rest (the wake front has not
                 # reached it): only the pressure it met on x → x + sa e, integrated directly
                 a, b, c = _segment(x, y, z, sa, t, 4, ex, ez, vconv, vmode, hist_t, hist, head, count,
-                                   nb, mmax, khat, imh, glt, glw, lu, lw, w, fast)
+                                   nb, mmax, khat, imh, glt, glw, lu, lw, w, False, fast)
             else:
                 a3, b3, c3 = _lifted(-x, -y, -z, t, t_rest, False, ex, ez, zlift, vconv, vmode, hist_t,
                                      hist, head, count, nb, mmax, khat, imh, glt, glw, lu, lw, w, fast)

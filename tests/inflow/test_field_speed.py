@@ -1,0 +1,96 @@
+"""The fast off-disk field (tabulated top Q̄, fused basis and contraction, memoised delayed
+coefficients) against the exact reference evaluation (Miller's recursion for Q̄ at every node,
+field_lambda(exact=True)) with the same quadrature and delays: within 1e-6 of the disk-centre
+inflow at every point, above, near the plane, below, inside and outside the wake, in hover and
+at χ = 45°, for steady loads and for loads turning with three blades (time-marched)."""
+import math
+
+import numpy as np
+import pytest
+
+from components.inflow.field import field_lambda, model_tables
+from components.inflow.model import FiniteStateInflow
+from components.inflow.special import (GL_T, GL_W, QTOP_POINTS, qbar_fast, qbar_table,
+                                       qbar_top_table)
+
+B = 3
+
+
+def _points():
+    """Far above, near the plane above, below; inside (r < 1) and outside (r > 1) the wake;
+    on the axis, at the rim and on the plane."""
+    rng = np.random.default_rng(7)
+    n = 40
+    r = np.concatenate([rng.uniform(0.0, 0.95, n), rng.uniform(1.05, 2.0, n)])
+    psi = rng.uniform(0.0, 2 * math.pi, 2 * n)
+    z = np.concatenate([rng.uniform(1.0, 3.0, n // 2), rng.uniform(0.0, 1.0, n // 2),
+                        rng.uniform(-2.5, 0.0, n)])
+    z = np.concatenate([z[::2], z[1::2]])          # every height class inside and outside
+    pts = np.column_stack([r * np.cos(psi), r * np.sin(psi), z])
+    special = np.array([[0.0, 0.0, 0.0], [0.0, 0.0, 0.5], [0.0, 0.0, -1.5], [1.0, 0.0, 0.0],
+                        [0.0, 1.0, 0.02], [-1.0, 0.0, -0.3], [0.6, 0.0, 0.0], [1.5, 0.0, 0.0],
+                        [0.3, -0.2, -4.0]])
+    return np.vstack([pts, special])
+
+
+def _steady(chi_deg):
+    m = FiniteStateInflow(13, mass_flow="uniform")
+    m.set_flow(0.1 if chi_deg else 0.0, 0.0, math.radians(chi_deg) if chi_deg else None)
+    m.set_steady(m.tau_from_pressure(lambda r, p: 0.012 * np.sqrt(1 - r ** 2) * (1 + 0.3 * np.cos(p))))
+    return m
+
+
+def _marched(chi_deg, revs=3, step_deg=6.0):
+    """Three blades with lift ∝ r² (and a 1/rev variation in skew), marched from rest."""
+    m = FiniteStateInflow(13, mass_flow="uniform", n_blades=B)
+    ne = 10
+    r = 0.1 + 0.9 * (np.arange(ne) + 0.5) / ne
+    dr = np.full(ne, 0.9 / ne)
+    shape = r ** 2
+    lift = 0.0047 * math.pi / (B * np.sum(shape * dr)) * shape
+    dt = math.radians(step_deg)
+    m.set_flow(0.1 if chi_deg else 0.0, 0.0, math.radians(chi_deg) if chi_deg else None)
+    m.reset_history(rest=True)
+    for i in range(round(revs * 360 / step_deg)):
+        psi = i * dt + 2 * math.pi * np.arange(B) / B
+        load = np.outer(1 + (0.3 * np.sin(psi) if chi_deg else 0 * psi), lift)
+        m.step(dt, m.tau_from_blades(load, r, dr, psi))
+    return m
+
+
+def test_tabulated_top_qbar_reproduces_millers_recursion():
+    nb, mmax = 15, 12
+    kh, imh = model_tables(FiniteStateInflow(13))
+    tab = qbar_top_table(nb, mmax)
+    q0, dq0 = np.zeros((mmax + 2, nb + 2)), np.zeros((mmax + 2, nb + 2))
+    q1, dq1 = np.zeros_like(q0), np.zeros_like(q0)
+    work, lw, act = np.zeros((4, 64)), np.zeros(QTOP_POINTS), np.ones(mmax + 1, np.int64)
+    worst = 0.0
+    for eta in np.concatenate([[0.0], np.geomspace(1e-8, 1e5, 400), np.linspace(0.05, 4.0, 200)]):
+        qbar_table(eta, nb, mmax, kh, imh, GL_T, GL_W, q0, dq0, work)
+        qbar_fast(eta, nb, mmax, kh, tab, act, q1, dq1, lw)
+        for m in range(mmax + 1):
+            worst = max(worst, np.max(np.abs(q1[m, m:nb + 2] / q0[m, m:nb + 2] - 1)),
+                        np.max(np.abs(dq1[m, m:nb + 1] / dq0[m, m:nb + 1] - 1)))
+    assert worst < 1e-9, worst     # measured 3.5e-11 (the forward branch of qbar_table: 1e-11)
+
+
+@pytest.mark.parametrize("chi_deg", [0.0, 45.0])
+@pytest.mark.parametrize("loads", ["steady", "turning"])
+def test_fast_field_matches_the_exact_evaluation_everywhere(chi_deg, loads):
+    m = _steady(chi_deg) if loads == "steady" else _marched(chi_deg)
+    pts = _points()
+    centre = abs(field_lambda(m, np.zeros((1, 3)), exact=True)[0, 2])
+    for below in ("characteristic", "fei"):
+        fast = field_lambda(m, pts, below=below)
+        exact = field_lambda(m, pts, below=below, exact=True)
+        err = np.abs(fast - exact).max(axis=1) / centre
+        assert err.max() < 1e-6, (below, int(err.argmax()), pts[err.argmax()], err.max())
+
+
+def test_fast_field_is_the_same_for_any_order_of_the_points():
+    # memoised delayed coefficients must not leak from one point to the next
+    m = _marched(0.0, revs=2)
+    pts = _points()
+    perm = np.random.default_rng(1).permutation(len(pts))
+    np.testing.assert_array_equal(field_lambda(m, pts)[perm], field_lambda(m, pts[perm]))
