@@ -30,9 +30,10 @@ import math
 
 import numpy as np
 from numba import njit
-from scipy.linalg import expm
+from scipy.linalg import lu_factor, lu_solve
 
 from . import matrices as mx
+from .propagator import Propagator, advance_states, skew_l_matrix, skew_structure
 from .special import pbar_table
 
 CHI_MAX = math.radians(89.0)   # skew cap: the Fei mapping s₀ = −z/cos χ needs cos χ > 0
@@ -49,32 +50,6 @@ FIELD_STATES = ("dynamic", "quasi_steady", "hybrid")
 
 class InflowRangeError(ValueError):
     """A flow condition outside the model's validity (windmill / vortex-ring state)."""
-
-
-@njit(cache=True, fastmath=True)
-def advance_blocks(x, offs, odd_offs, phi, gain, y):
-    """x_b ← Φ_b x_b + G_b y_g for the four blocks b = (α cos, α sin, a cos, a sin), group
-    g = b mod 2. Layouts: x[state] with block b at offs[b]:offs[b+1]; phi = row-major Φ_b
-    concatenated; gain = row-major G_b [state, odd state] concatenated; y[odd state] (cos odd
-    states at odd_offs[0]:odd_offs[1], then sin). fastmath lets the dot products vectorise
-    (reassociation only; the order is fixed, so results are reproducible run to run)."""
-    tmp = np.empty(x.shape[0])
-    pp = 0
-    pg = 0
-    for b in range(4):
-        o0, n = offs[b], offs[b + 1] - offs[b]
-        g = b % 2
-        y0, ny = odd_offs[g], odd_offs[g + 1] - odd_offs[g]
-        for i in range(n):
-            acc = 0.0
-            for j in range(n):
-                acc += phi[pp + i * n + j] * x[o0 + j]
-            for j in range(ny):
-                acc += gain[pg + i * ny + j] * y[y0 + j]
-            tmp[o0 + i] = acc
-        pp += n * n
-        pg += n * ny
-    x[:] = tmp
 
 
 def shape_functions(g: mx.Group, rbar: np.ndarray) -> np.ndarray:
@@ -184,20 +159,34 @@ class FiniteStateInflow:
         return sum(g.size for g in self.groups)
 
     def _rebuild(self, x):
-        """L̃, L and everything derived from them for skew parameter X = tan(χ/2)."""
+        """L̃, L and everything derived from them for skew parameter X = tan(χ/2). Called on
+        every change of χ (each step in forward flight), so the χ-independent parts (the powers'
+        layout of L̃, the LU factors of M, B of Peters-He) are made once, and the propagator Φ is
+        not reset here: propagator.Propagator decides from the change of C whether it is stale."""
         self._x_built = x
-        self.lt = tuple(mx.l_matrix(g, x, gm) for g, gm in zip(self.groups, self.gamma))
+        fixed = self.__dict__.get("_skew_fixed")
+        if fixed is None:
+            fixed = self._skew_fixed = (
+                tuple(skew_structure(g, gm) for g, gm in zip(self.groups, self.gamma)),
+                tuple(lu_factor(m, check_finite=False) for m in self.mass))
+            self.b_ph = tuple(np.diag(1.0 / k) for k in self.k_ph)
+            self.__dict__.setdefault("_prop", None)
+        structures, m_lu = fixed
+        self.lt = tuple(skew_l_matrix(st, x) for st in structures)
         # C = L̃⁻¹ M (solve, never invert M: INFLOW-APPENDIX.md §5)
-        self.c_morillo = tuple(np.linalg.solve(lt, m) for lt, m in zip(self.lt, self.mass))
+        self.c_morillo = tuple(lu_solve(lu_factor(lt, check_finite=False), m, check_finite=False)
+                               for lt, m in zip(self.lt, self.mass))
         lph = tuple(lt[np.ix_(i, i)] for lt, i in zip(self.lt, self.odd_idx))
-        self.c_ph = tuple(np.linalg.solve(l, np.eye(l.shape[0])) for l in lph)
-        self.b_ph = tuple(np.diag(1.0 / k) for k in self.k_ph)
-        # quasi-steady adjoint Δ = M⁻¹ L̃ K L̃⁻¹ M a (INFLOW-APPENDIX.md §8)
-        self.e_adj = tuple(np.linalg.solve(m, lt @ (k[:, None] * c)) for m, lt, k, c in
-                           zip(self.mass, self.lt, self.k_adj, self.c_morillo))
+        self.c_ph = tuple(np.linalg.inv(l) for l in lph)
         # C⁻¹ for the exact steady state x_ss = C⁻¹(τ̂/V): M⁻¹L̃ (Morillo), L (Peters-He)
-        self.cinv = (lph[0], lph[1], *(np.linalg.solve(m, lt) for m, lt in zip(self.mass, self.lt)))
-        self._prop = None
+        cm = tuple(lu_solve(f, lt, check_finite=False) for f, lt in zip(m_lu, self.lt))
+        self.cinv = (lph[0], lph[1], *cm)
+        # quasi-steady adjoint Δ = M⁻¹ L̃ K L̃⁻¹ M a (INFLOW-APPENDIX.md §8)
+        self.e_adj = tuple(c_inv @ (k[:, None] * c) for c_inv, k, c in zip(cm, self.k_adj, self.c_morillo))
+        # the loaded (odd) columns of C⁻¹, flat, for propagator.advance_states
+        self._cinv_odd = np.concatenate(
+            [lph[0].ravel(), lph[1].ravel(),
+             *(np.ascontiguousarray(c[:, i]).ravel() for c, i in zip(cm, self.odd_idx))])
 
     # ---------------------------------------------------------------- loading
     def tau_from_blades(self, lift_bar, rbar, drbar, psi):
@@ -293,39 +282,27 @@ class FiniteStateInflow:
         """Advance both state sets by dt̄ = Ω dt with τ̂ held (zero-order hold):
         x ← x_ss + Φ (x − x_ss), Φ = expm(−B diag(V) C dt̄), x_ss = C⁻¹(τ̂/V) for
         ẋ = B(τ̂ − V∘(C x)) (B = K⁻¹, C = L⁻¹ for Peters-He; B = M⁻¹D, C = L̃⁻¹M for Morillo).
-        x_ss uses the current V, so steady states are exact; Φ is rebuilt when V moves by more
-        than V_REBUILD (2 %) or dt̄ or χ changes, so transient rates are within 2 %."""
-        self.tau_hat = tuple(np.asarray(t, float) for t in tau_hat)
+        x_ss uses the current V and χ, so steady states are exact; Φ is rebuilt when V and C(χ)
+        together would move the rates by more than 1 % (propagator.py), or dt̄ changes, so
+        transient rates are within 2 %."""
+        self.tau_hat = tau = tuple(np.asarray(t, float) for t in tau_hat)
         # zero-order hold: the snapshot at the start of the step carries the τ̂ held over it
         # (not the single snapshot of a steady start: that one stands for the whole past)
         if self.hist_count and not (self.hist_count == 1 and self.t_rest == -math.inf):
             slot = (self.hist_head + self.hist_count - 1) % self.history_size
             raw = self.__dict__.setdefault("_raw", {})
             x_old = raw[slot][0] if slot in raw else self.x_all.copy()
-            raw[slot] = (x_old, tuple(t.copy() for t in self.tau_hat), *self.field_speeds())
-        ct = 4 / math.sqrt(3) * float(self.tau_hat[0][self.i01])   # τ̂_1^0 = (√3/4) C_T
+            raw[slot] = (x_old, (tau[0].copy(), tau[1].copy()), *self.field_speeds())
+        ct = 4 / math.sqrt(3) * float(tau[0][self.i01])   # τ̂_1^0 = (√3/4) C_T
         self._update_mass_flow(self.lambda_m_from_states(), ct)
+        v_t = self.v_t
+        v_m = self.v_m if self.mass_flow == "peters_he" else v_t
         pr = self._prop
-        if (pr is None or pr[0] != dt_bar or pr[1] != self._x_built or
-                abs(pr[2] - self.v_t) > self.V_REBUILD * pr[2] or
-                abs(pr[3] - self.v_m) > self.V_REBUILD * pr[3]):
-            vv = (self._vvec(self.ph[0], 0), self._vvec(self.ph[1]),
-                  self._vvec(self.groups[0], self.i01), self._vvec(self.groups[1]))
-            phis, gains = [], []
-            # x ← Φ x + G (τ̂/V)_odd with G = (I − Φ) C⁻¹ restricted to the loaded (odd) columns
-            for k, (b, c, v, ci) in enumerate(zip(self.b_ph + self.b_morillo,
-                                                 self.c_ph + self.c_morillo, vv, self.cinv)):
-                phi = expm(-dt_bar * (b @ (v[:, None] * c))) if v.size else np.zeros((0, 0))
-                gain = (np.eye(v.size) - phi) @ ci
-                phis.append(phi)
-                gains.append(np.ascontiguousarray(gain if k < 2 else gain[:, self.odd_idx[k - 2]]))
-            self._prop = pr = (dt_bar, self._x_built, self.v_t, self.v_m,
-                               np.concatenate([f.ravel() for f in phis]),
-                               np.concatenate([g.ravel() for g in gains]))
-        tau_odd = np.concatenate([self.tau_hat[0][self.odd_idx[0]], self.tau_hat[1][self.odd_idx[1]]])
-        v_odd = np.full(tau_odd.size, self.v_m if self.mass_flow == "peters_he" else self.v_t)
-        v_odd[0] = self.v_t       # the (0,1) state is the first odd cosine state
-        advance_blocks(self.x_all, self.offsets, self.odd_offsets, pr[4], pr[5], tau_odd / v_odd)
+        if pr is None:
+            self._prop = pr = Propagator(self.b_ph + self.b_morillo, self.i01)
+        pr.update(dt_bar, v_t, v_m, self.c_ph + self.c_morillo)
+        advance_states(self.x_all, self.offsets, self.odd_offsets, pr.phi, self._cinv_odd,
+                       tau[0], tau[1], self.odd_idx[0], self.odd_idx[1], v_t, v_m)
         self.t += dt_bar
         self.push_history()
 

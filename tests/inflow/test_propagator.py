@@ -1,0 +1,109 @@
+"""The time marching of the inflow states (propagator.py) against the exact exponential
+propagation: Φ = expm(−dt̄ B V C) rebuilt at every step's V and χ, over many steps with V and χ
+moving (hover thrust step, forward flight at μ = 0.15, a skew sweep). Errors are the largest state
+error over the run as a fraction of the largest change of the states (the transient)."""
+import math
+
+import cosim  # noqa: F401  (before numpy: single-threaded BLAS for the many small expm, cosim/__init__.py)
+import numpy as np
+import pytest
+
+from components.inflow import matrices as mx
+from components.inflow.model import FiniteStateInflow
+from components.inflow.propagator import skew_l_matrix, skew_structure
+
+CT = 0.008
+DT = math.radians(1.0)           # 1° of azimuth, t̄ = Ωt
+
+
+def _blade_tau(model, ct, psi0, n_blades=3, cyclic=0.3):
+    """τ̂ of n_blades blades at azimuth psi0 + 2πq/B with lift ∝ r̄(1 + cyclic·sin ψ) and total C_T."""
+    r = np.linspace(0.1, 0.98, 24)
+    dr = np.full(r.size, r[1] - r[0])
+    psi = psi0 + 2 * math.pi * np.arange(n_blades) / n_blades
+    shape = r[None, :] * (1 + cyclic * np.sin(psi))[:, None]
+    # Σ_q ∫ L̄ dr̄ = C_T π (L̄ = L/(ρΩ²R³), C_T = T/(ρπΩ²R⁴))
+    lift = ct * math.pi * shape / np.sum(shape * dr[None, :])
+    return model.tau_from_blades(lift, r, dr, psi)
+
+
+def _pair(n_order, mass_flow, mu, lambda_f=0.0, chi=None):
+    out = []
+    for _ in range(2):
+        m = FiniteStateInflow(n_order, mass_flow=mass_flow)
+        m.set_flow(mu, lambda_f, chi)
+        m.set_steady(_blade_tau(m, CT / 2, 0.0))
+        out.append(m)
+    return out
+
+
+def _compare(model, exact, steps, flow=None, ct=CT):
+    """March both with the same loading (and flow, flow(k) → (μ, λ_f, χ)); the exact one rebuilds
+    Φ with expm at every step. Returns (worst state error / transient size, Φ builds)."""
+    x0 = exact.x_all.copy()
+    worst_err, size = 0.0, 0.0
+    builds0 = None
+    for k in range(steps):
+        if flow is not None:
+            for m in (model, exact):
+                m.set_flow(*flow(k))
+        tau = _blade_tau(model, ct, k * DT)
+        exact._prop = None
+        exact.step(DT, tau)
+        model.step(DT, tau)
+        builds0 = model._prop.n_builds if builds0 is None else builds0
+        size = max(size, float(np.max(np.abs(exact.x_all - x0))))
+        worst_err = max(worst_err, float(np.max(np.abs(model.x_all - exact.x_all))))
+    return worst_err / size, model._prop.n_builds - builds0
+
+
+def test_skew_l_matrix_equals_matrices_l_matrix():
+    for g, gm in zip(mx.make_groups(13), mx.make_groups(13)):
+        gamma = mx.gamma_matrix(g)
+        st = skew_structure(g, gamma)
+        for x in (0.0, 1e-7, 0.3, math.tan(math.radians(44.5))):
+            np.testing.assert_array_equal(skew_l_matrix(st, x), mx.l_matrix(g, x, gamma))
+
+
+@pytest.mark.parametrize("mass_flow", ["peters_he", "uniform"])
+def test_hover_thrust_step_follows_the_exact_exponential_within_two_percent(mass_flow):
+    model, exact = _pair(13, mass_flow, 0.0)
+    err, builds = _compare(model, exact, 360)
+    # rates within 2 % (V frozen within 2 %, χ fixed: the bound of the previous propagator)
+    assert err < 0.02
+    assert builds < 60          # V moves ~40 % in the step; Φ follows it in 2 % moves
+
+
+def test_forward_flight_follows_the_exact_exponential_within_two_percent():
+    """μ = 0.15: χ moves with λ_m every step (the free skew), and the 1/rev loading of 3 blades
+    excites every harmonic; the free-running propagator rebuilds Φ far less often than once a step."""
+    model, exact = _pair(13, "peters_he", 0.15, 0.01)
+    err, builds = _compare(model, exact, 360)
+    assert err < 0.02
+    assert builds < 360 / 4
+    # and the periodic state reached: both on the same orbit
+    err2, builds2 = _compare(model, exact, 180, ct=CT / 2)
+    assert err2 < 0.02
+
+
+def test_skew_sweep_follows_the_exact_exponential_within_two_percent():
+    model, exact = _pair(8, "peters_he", 0.1, 0.0, 0.0)
+    sweep = lambda k: (0.1, 0.0, math.radians(80.0) * min(k / 300, 1.0))
+    err, builds = _compare(model, exact, 360, flow=sweep)
+    assert err < 0.02
+
+
+def test_steady_state_stays_exact_with_a_propagator_built_at_another_skew():
+    m = FiniteStateInflow(13)
+    tau = _blade_tau(m, CT, 0.0, n_blades=1, cyclic=0.0)
+    m.set_flow(0.15, 0.01, math.radians(70.0))
+    m.set_steady(tau)
+    m.step(DT, tau)                  # Φ built at χ = 70°
+    m.set_flow(0.15, 0.01, math.radians(70.02))   # within the rebuild tolerance
+    m.set_steady(tau)
+    x0 = m.x_all.copy()
+    builds = m._prop.n_builds
+    for _ in range(200):
+        m.step(DT, tau)
+    assert m._prop.n_builds == builds
+    np.testing.assert_allclose(m.x_all, x0, atol=1e-12 * np.abs(x0).max())
