@@ -193,16 +193,23 @@ class FiniteStateInflow:
         """τ̂ = ½τ, filtered, from blade lift (DESIGN.md §5.3):
         τ_n^0 = (1/2π) Σ_q ∫ L̄_q φ_n^0 dr̄, τ_n^mc,ms = (1/π) Σ_q ∫ L̄_q φ_n^m {cos, sin} mψ_q dr̄,
         L̄ = L/(ρΩ²R³). lift_bar[blade, element], rbar[element], drbar[element], psi[blade]
-        (wind-frame azimuths)."""
+        (wind-frame azimuths). Only the odd states are loaded: the even ones are zero."""
+        weights = self.__dict__.get("_tau_weights")
+        if weights is None:
+            # ½ · loading filter · (1/2π for m = 0, 1/π otherwise), odd states
+            weights = self._tau_weights = tuple(
+                0.5 * w[i] * np.where(p.m == 0, 1 / (2 * math.pi), 1 / math.pi)
+                for w, i, p in zip(self.filter, self.odd_idx, self.ph))
+        load = np.asarray(lift_bar, float).T * drbar[:, None]       # [element, blade]
+        psi = np.asarray(psi, float)
         out = []
-        for gi, (g, w) in enumerate(zip(self.groups, self.filter)):
-            phi = self._phi(gi, rbar, g)                       # [state, element]
-            radial = phi @ (np.asarray(lift_bar).T * drbar[:, None])   # [state, blade]
-            trig = np.cos(np.outer(g.m, psi)) if g.kind == "cos" else np.sin(np.outer(g.m, psi))
-            fac = np.where(g.m == 0, 1 / (2 * math.pi), 1 / math.pi)
-            tau = fac * np.sum(radial * trig, axis=1)
-            tau[~g.odd] = 0.0
-            out.append(0.5 * w * tau)
+        for gi, (g, p, i, wt) in enumerate(zip(self.groups, self.ph, self.odd_idx, weights)):
+            phi = self._phi(gi + 2, rbar, p)                   # [odd state, element]
+            harm = np.outer(p.m, psi)
+            trig = np.cos(harm) if g.kind == "cos" else np.sin(harm)
+            tau = np.zeros(g.size)
+            tau[i] = wt * np.einsum("ij,ij->i", phi @ load, trig)
+            out.append(tau)
         return tuple(out)
 
     def tau_from_pressure(self, dp_bar, n_r: int = 64, n_psi: int = 64):
@@ -326,13 +333,16 @@ class FiniteStateInflow:
         """Peters-He λ(r̄, ψ) = Σ φ_j^r [α cos rψ + β sin rψ] (DESIGN.md §5.3), positive toward −z.
         rbar[...], psi[...] broadcast together; ψ in W."""
         rbar, psi = np.broadcast_arrays(np.asarray(rbar, float), np.asarray(psi, float))
-        out = np.zeros(rbar.size)
+        rb = rbar.ravel()
+        # cos mψ, sin mψ once per harmonic (several states share each m)
+        harm = np.outer(np.arange(self.mmax + 1), psi.ravel())
+        out = np.zeros(rb.size)
         for gi, (g, al) in enumerate(zip(self.ph, self.alpha)):
             if g.size == 0:
                 continue
-            phi = self._phi(gi + 2, rbar.ravel(), g)
-            trig = np.cos(np.outer(g.m, psi.ravel())) if g.kind == "cos" else np.sin(np.outer(g.m, psi.ravel()))
-            out += np.sum(al[:, None] * phi * trig, axis=0)
+            phi = self._phi(gi + 2, rb, g)
+            trig = (np.cos(harm) if g.kind == "cos" else np.sin(harm))[g.m]
+            out += al @ (phi * trig)
         return out.reshape(rbar.shape)
 
     def coefficients(self, x_all=None, tau_hat=None, v_t=None, v_m=None) -> np.ndarray:
