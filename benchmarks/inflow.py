@@ -1,7 +1,9 @@
 """Inflow speed figures (issue 3), at the default state count (N = 13):
 
-- state update time per step (both state sets, steady operation: no propagator rebuild) and the
-  propagator rebuild time (when V moves by more than 2 % or χ changes);
+- state update time per step (both state sets, steady operation: no propagator rebuild), the
+  propagator rebuild time (propagator.py: when V or C(χ) move the rates by 1 %), the χ matrices
+  (_rebuild) and a forward-flight step with a free skew, each against the previous code in the same
+  run (_old_step, _old_rebuild: the previous expm propagator rebuilt at every change of χ);
 - field evaluation throughput (points/s, one core) of the numba kernel for points far above the
   disk, near the plane above (exact lift) and below (characteristic), against a plain-numpy
   evaluation of the same Morillo series (ℓ_z above the disk, vectorised over points) and against
@@ -14,12 +16,21 @@ from __future__ import annotations
 
 import argparse
 import math
+import os
 import time
 
-import numpy as np
+# as cosim/__init__.py does for every run: the many small matrices (expm, solves) are far slower
+# with a BLAS thread pool (threads spinning on a busy 2-core machine); set before numpy loads BLAS
+for _var in ("OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")
+import numpy as np  # noqa: E402
+from numba import njit
+from scipy.linalg import expm
 
 from components.inflow.field import field_lambda, model_tables
+from components.inflow import matrices as mx
 from components.inflow.model import FiniteStateInflow
+from components.inflow.propagator import Propagator, mass_flow_vectors
 from components.inflow.special import GL_T, GL_W, khat_table
 
 
@@ -92,6 +103,151 @@ def _rate(fn, n):
             return n * reps / el
 
 
+# ---- the previous state update, kept as the baseline of the state-update figures (same run):
+# Φ and the gain G = (I − Φ)C⁻¹ from scipy expm, rebuilt at every change of χ, V by 2 % or dt̄;
+# _rebuild from matrices.l_matrix and np.linalg.solve; the flat-index kernel.
+@njit(cache=True, fastmath=True)
+def _old_advance_blocks(x, offs, odd_offs, phi, gain, y):
+    tmp = np.empty(x.shape[0])
+    pp = 0
+    pg = 0
+    for b in range(4):
+        o0, n = offs[b], offs[b + 1] - offs[b]
+        g = b % 2
+        y0, ny = odd_offs[g], odd_offs[g + 1] - odd_offs[g]
+        for i in range(n):
+            acc = 0.0
+            for j in range(n):
+                acc += phi[pp + i * n + j] * x[o0 + j]
+            for j in range(ny):
+                acc += gain[pg + i * ny + j] * y[y0 + j]
+            tmp[o0 + i] = acc
+        pp += n * n
+        pg += n * ny
+    x[:] = tmp
+
+
+def _old_rebuild(m, x):
+    """The previous FiniteStateInflow._rebuild; installed on a model as m._rebuild (old_path)."""
+    m._x_built = x
+    m.lt = tuple(mx.l_matrix(g, x, gm) for g, gm in zip(m.groups, m.gamma))
+    m.c_morillo = tuple(np.linalg.solve(lt, mm) for lt, mm in zip(m.lt, m.mass))
+    lph = tuple(lt[np.ix_(i, i)] for lt, i in zip(m.lt, m.odd_idx))
+    m.c_ph = tuple(np.linalg.solve(l, np.eye(l.shape[0])) for l in lph)
+    m.b_ph = tuple(np.diag(1.0 / k) for k in m.k_ph)
+    m.e_adj = tuple(np.linalg.solve(mm, lt @ (k[:, None] * c)) for mm, lt, k, c in
+                    zip(m.mass, m.lt, m.k_adj, m.c_morillo))
+    m.cinv = (lph[0], lph[1], *(np.linalg.solve(mm, lt) for mm, lt in zip(m.mass, m.lt)))
+    m._old_prop = None
+
+
+def old_path(m):
+    """Make model m run the previous code: its _rebuild, and _old_step in place of step."""
+    m._rebuild = lambda x: _old_rebuild(m, x)
+    m._rebuild(m._x_built)
+    return m
+
+
+def _old_propagator(m, dt_bar, v_t, v_m):
+    vv = mass_flow_vectors([b.shape[0] for b in m.b_ph + m.b_morillo], m.i01, v_t, v_m)
+    phis, gains = [], []
+    for k, (b, c, v, ci) in enumerate(zip(m.b_ph + m.b_morillo, m.c_ph + m.c_morillo, vv, m.cinv)):
+        phi = expm(-dt_bar * (b @ (v[:, None] * c))) if v.size else np.zeros((0, 0))
+        gain = (np.eye(v.size) - phi) @ ci
+        phis.append(phi)
+        gains.append(np.ascontiguousarray(gain if k < 2 else gain[:, m.odd_idx[k - 2]]))
+    return (dt_bar, m._x_built, v_t, v_m, np.concatenate([f.ravel() for f in phis]),
+            np.concatenate([g.ravel() for g in gains]))
+
+
+def _old_step(m, dt_bar, tau_hat):
+    """The previous FiniteStateInflow.step, on a model prepared by old_path."""
+    m.tau_hat = tuple(np.asarray(t, float) for t in tau_hat)
+    if m.hist_count and not (m.hist_count == 1 and m.t_rest == -math.inf):
+        slot = (m.hist_head + m.hist_count - 1) % m.history_size
+        raw = m.__dict__.setdefault("_raw", {})
+        x_old = raw[slot][0] if slot in raw else m.x_all.copy()
+        raw[slot] = (x_old, tuple(t.copy() for t in m.tau_hat), *m.field_speeds())
+    ct = 4 / math.sqrt(3) * float(m.tau_hat[0][m.i01])
+    m._update_mass_flow(m.lambda_m_from_states(), ct)
+    v_m = m.v_m if m.mass_flow == "peters_he" else m.v_t
+    pr = m._old_prop
+    if (pr is None or pr[0] != dt_bar or pr[1] != m._x_built or abs(pr[2] - m.v_t) > 0.02 * pr[2] or
+            abs(pr[3] - v_m) > 0.02 * pr[3]):
+        m._old_prop = pr = _old_propagator(m, dt_bar, m.v_t, v_m)
+    tau_odd = np.concatenate([m.tau_hat[0][m.odd_idx[0]], m.tau_hat[1][m.odd_idx[1]]])
+    v_odd = np.full(tau_odd.size, v_m)
+    v_odd[0] = m.v_t
+    _old_advance_blocks(m.x_all, m.offsets, m.odd_offsets, pr[4], pr[5], tau_odd / v_odd)
+    m.t += dt_bar
+    m.push_history()
+
+
+def _blade_tau(m, ct, psi0):
+    """τ̂ of 3 blades at psi0 + 2πq/3, lift ∝ r̄(1 + 0.3 sin ψ): forward-flight-like loading."""
+    r = np.linspace(0.1, 0.98, 40)
+    dr = np.full(r.size, r[1] - r[0])
+    psi = psi0 + 2 * math.pi * np.arange(3) / 3
+    shape = r[None, :] * (1 + 0.3 * np.sin(psi))[:, None]
+    return m.tau_from_blades(ct * math.pi * shape / np.sum(shape * dr), r, dr, psi)
+
+
+def _ms(fn, reps):
+    fn()
+    t = time.perf_counter()
+    for _ in range(reps):
+        fn()
+    return (time.perf_counter() - t) / reps * 1e3
+
+
+def state_update_figures(n_orders):
+    """Per state count: the steady state update (no rebuild), the propagator rebuild, the
+    χ-dependent matrices (_rebuild), and a forward-flight step (μ = 0.15, free skew: χ moves with
+    λ_m every step, blade loading turning), each against the previous code in the same run."""
+    dt = math.radians(1.0)
+    for n_order in n_orders:
+        mm, mo = _model(n_order), old_path(_model(n_order))
+        tau = mm.tau_hat
+        res = {}
+        for label, fn in (("new", lambda: mm.step(dt, tau)), ("old", lambda: _old_step(mo, dt, tau))):
+            fn()
+            reps = 2000
+            t = time.perf_counter()
+            for _ in range(reps):
+                fn()
+            res[label] = (time.perf_counter() - t) / reps * 1e6
+        v_m = mm.v_m if mm.mass_flow == "peters_he" else mm.v_t
+        c = mm.c_ph + mm.c_morillo
+        rb_new = _ms(lambda: Propagator(mm.b_ph + mm.b_morillo, mm.i01).update(dt, mm.v_t, v_m, c), 5)
+        rb_old = _ms(lambda: _old_propagator(mo, dt, mo.v_t, v_m), 5)
+        x = mm._x_built
+        chi_new = _ms(lambda: mm._rebuild(x), 5)
+        chi_old = _ms(lambda: mo._rebuild(x), 5)
+        print(f"N = {n_order:2d} ({mm.n_states:3d} + {sum(g.size for g in mm.ph):3d} states): state update "
+              f"per step {res['new']:6.1f} us (old {res['old']:6.1f} us, {res['old'] / res['new']:4.1f}x); "
+              f"propagator rebuild {rb_new:6.2f} ms (old expm + gains {rb_old:6.2f} ms, {rb_old / rb_new:4.1f}x); "
+              f"chi matrices {chi_new:6.2f} ms (old {chi_old:6.2f} ms, {chi_old / chi_new:4.1f}x)")
+        per = {}
+        for label in ("new", "old"):
+            m = FiniteStateInflow(n_order)
+            m.set_flow(0.15, 0.01)
+            m.set_steady(_blade_tau(m, 0.008, 0.0))
+            if label == "old":
+                old_path(m)
+            taus = [_blade_tau(m, 0.008 * (1 + 0.1 * math.sin(k * dt)), k * dt) for k in range(361)]
+            step = (lambda k: m.step(dt, taus[k])) if label == "new" else (lambda k: _old_step(m, dt, taus[k]))
+            step(0)
+            t = time.perf_counter()
+            for k in range(1, 361):
+                step(k)
+            per[label] = (time.perf_counter() - t) / 360 * 1e3
+            if label == "new":
+                builds = m._prop.n_builds
+        print(f"        forward flight mu = 0.15, free skew, 1 rev: {per['new']:6.3f} ms per step "
+              f"(old {per['old']:6.3f} ms, {per['old'] / per['new']:4.1f}x); propagator rebuilt "
+              f"{builds} times in 360 steps")
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--n-order", type=int, default=13)
@@ -101,21 +257,7 @@ def main(argv=None):
     n_ph = sum(g.size for g in m.ph)
     print(f"N = {args.n_order}: {m.n_states} Morillo states, {n_ph} Peters-He states")
 
-    for n_order in sorted({2, 4, 8, args.n_order}):
-        mm = _model(n_order)
-        tau = mm.tau_hat
-        mm.step(0.01745, tau)
-        reps = 2000
-        t = time.perf_counter()
-        for _ in range(reps):
-            mm.step(0.01745, tau)
-        upd = (time.perf_counter() - t) / reps
-        t = time.perf_counter()
-        mm._prop = None
-        mm.step(0.01745, tau)
-        rebuild = time.perf_counter() - t
-        print(f"N = {n_order:2d} ({mm.n_states:3d} + {sum(g.size for g in mm.ph):3d} states): state update "
-              f"per step {upd * 1e6:7.1f} us (steady V; propagator rebuild {rebuild * 1e3:6.1f} ms)")
+    state_update_figures(sorted({2, 4, 8, args.n_order}))
 
     rng = np.random.default_rng(0)
     n = args.points
