@@ -39,6 +39,10 @@ from .special import pbar_table
 CHI_MAX = math.radians(89.0)   # skew cap: the Fei mapping s₀ = −z/cos χ needs cos χ > 0
 V_FLOOR = 1e-6                 # mass-flow floor (zero thrust in still air)
 WINDMILL_LIMIT = 0.01          # λ_f + λ_m below −0.01 (upward flow, 1 % of tip speed): error
+# the skew matrices (L̃, C, the steady-state maps) are rebuilt when X = tan(χ/2) moves by more
+# than this (≈ 0.01° of χ): forward flight no longer rebuilds them every step; the states then
+# approach the steady state of a skew at most that far off (field change ~1e-4 of λ)
+X_REBUILD = 1e-4
 FIELD_SPEED_FLOOR = 0.5         # off-disk field speeds >= this fraction of the quasi-steady ones
 LOADING_FILTERS = ("half_last", "none")
 MASS_FLOWS = ("peters_he", "uniform")
@@ -268,7 +272,7 @@ class FiniteStateInflow:
         chi = self.chi_override if self.chi_override is not None else math.atan2(self.mu, lam)
         self.chi = min(chi, CHI_MAX)
         x = math.tan(self.chi / 2)
-        if abs(x - self._x_built) > 1e-6:
+        if abs(x - self._x_built) > X_REBUILD:
             self._rebuild(x)
 
     def _vvec(self, g, i01=None):
@@ -391,11 +395,22 @@ class FiniteStateInflow:
             out[5, gi] = val @ (self.k_adj[gi] * p)
         return out.reshape(6, 2, self.mmax + 1, self.kb)
 
+    def _glauert(self, ct: float) -> float:
+        """glauert_lambda_m in the current free stream, remembered for the last few C_T (the
+        field speeds ask for the same loading several times per step)."""
+        key = (ct, self.mu, self.lambda_f)
+        memo = self.__dict__.setdefault("_glauert_memo", {})
+        if key not in memo:
+            if len(memo) > 16:
+                memo.clear()
+            memo[key] = glauert_lambda_m(ct, self.mu, self.lambda_f)
+        return memo[key]
+
     def quasi_steady_speeds(self, tau_hat) -> tuple[float, float]:
         """(V_T, V) of the steady state of loading τ̂ in the current free stream (Glauert's λ_m
         for its |C_T|)."""
         ct = abs(4 / math.sqrt(3) * float(tau_hat[0][self.i01]))
-        lm = glauert_lambda_m(ct, self.mu, self.lambda_f)
+        lm = self._glauert(ct)
         lam = max(self.lambda_f + lm, 0.0)
         vt = max(math.hypot(self.mu, lam), V_FLOOR)
         vm = max((self.mu ** 2 + lam * (lam + lm)) / vt, V_FLOOR) if self.mass_flow == "peters_he" else vt
@@ -413,7 +428,7 @@ class FiniteStateInflow:
         # finite field speed too; the wake model itself assumes flow toward −z
         ct = abs(4 / math.sqrt(3) * float(self.tau_hat[0][self.i01]))
         if ct > 0:
-            lm = glauert_lambda_m(ct, self.mu, self.lambda_f)
+            lm = self._glauert(ct)
             lam = max(self.lambda_f + lm, 0.0)
             vq = max(math.hypot(self.mu, lam), V_FLOOR)
             if vt < FIELD_SPEED_FLOOR * vq:
