@@ -35,8 +35,9 @@ def test_upper_rotor_induces_more_inflow_on_the_lower_than_the_lower_on_the_uppe
     assert extra["lower"] > extra["upper"] > 0, extra
 
 
-@pytest.mark.xfail(strict=False, reason="holds at full resolution (0.94 vs 0.73 dB) but not at the "
-                   "tests' reduced one (0.69 vs 0.86 dB): not robust in our model (docs/seed000.md)")
+@pytest.mark.xfail(strict=False, reason="ours is the other way round: the torque-balanced trim moves "
+                   "thrust to the upper rotor, whose distribution changes more (0.64 vs 0.19 dB at "
+                   "full resolution; docs/seed000.md)")
 def test_forward_flight_interaction_changes_the_lower_rotors_spl_pattern_more_than_the_upper(quick_runs):
     """Seed 000 §4.2, Figs. 10-11: "only a small change in magnitude of SPL as well as
     directivity for the upper rotor", "a considerable difference in the SPL distribution" for
