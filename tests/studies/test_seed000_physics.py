@@ -36,7 +36,7 @@ def test_upper_rotor_induces_more_inflow_on_the_lower_than_the_lower_on_the_uppe
 
 
 @pytest.mark.xfail(strict=False, reason="ours is the other way round: the torque-balanced trim moves "
-                   "thrust to the upper rotor, whose distribution changes more (0.64 vs 0.19 dB at "
+                   "thrust to the upper rotor, whose distribution changes more (0.79 vs 0.20 dB at "
                    "full resolution; docs/seed000.md)")
 def test_forward_flight_interaction_changes_the_lower_rotors_spl_pattern_more_than_the_upper(quick_runs):
     """Seed 000 §4.2, Figs. 10-11: "only a small change in magnitude of SPL as well as
