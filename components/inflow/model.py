@@ -29,7 +29,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
 from scipy.linalg import lu_factor, lu_solve
 
 from . import matrices as mx
@@ -286,8 +285,6 @@ class FiniteStateInflow:
     def lambda_m_from_states(self) -> float:
         """λ_m = (2/√3)(L⁻¹α)_(0,1) (DESIGN.md §5.3)."""
         return (2 / math.sqrt(3)) * float(self.c_ph[0][0] @ self.alpha[0])
-
-    V_REBUILD = 0.02   # relative change of V that triggers a new propagator
 
     def step(self, dt_bar: float, tau_hat):
         """Advance both state sets by dt̄ = Ω dt with τ̂ held (zero-order hold):

@@ -68,7 +68,8 @@ def test_one_state_thrust_step_follows_the_analytic_solution():
         m.step(dt, tau)
         exact = lam_inf * math.tanh(lam_inf * k * dt / c + math.atanh(lam0 / lam_inf))
         worst = max(worst, abs(m.lambda_m_from_states() - exact))
-    # the propagator is frozen within V_REBUILD = 2 % of V: error ≤ 2 % of the step (bound)
+    # the propagator is rebuilt when the rates move by REBUILD_TOL = 1 % (propagator.py): error
+    # ≤ 2 % of the step (bound)
     assert worst < 0.01 * (lam_inf - lam0)
     # small-step time constant of the linearised equation: T = c/(2λ0)
     m.set_steady(_uniform(m, CT))
