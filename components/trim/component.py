@@ -7,6 +7,11 @@ otherwise the controls move by the Newton step du = -J^+ r, limited to ``max_ste
 from the rotors' blade-element sensitivities (components/rotor/sensitivity.py) and is improved
 by Broyden's rank-one update J += (dr - J du) du^T / (du^T du) (Broyden 1965, eq. 4.12) after
 each step. Every evaluation is an event (JSON-able dict) for the log.
+
+Ganged controls (``gang = [["upper.theta0", "lower.theta0"]]``) move together: one unknown per
+gang (the same increment for each member, from its own initial value), as a pilot's single
+collective lever moves both rotors of a coaxial. The unknowns are the gangs and the controls in
+none; there must be as many unknowns as targets.
 """
 from __future__ import annotations
 
@@ -60,6 +65,8 @@ class Trim(Component):
         "max_iterations": Field(int, default=20, minimum=1),
         "max_step_deg": Field(float, default=2.0, positive=True),
         "on_failure": Field(str, default="error", choices=("error", "warn")),
+        "gang": Field(list, default=[], doc="groups of controls that move by the same increment, "
+                                            "e.g. [['upper.theta0', 'lower.theta0']]"),
     }
 
     def setup(self, params):
@@ -85,11 +92,13 @@ class Trim(Component):
             if c not in p["controls"]:
                 raise ScenarioError(f"{c!r} is not one of the controls {p['controls']}",
                                     key="initial_deg")
+        self._gang = self._gang_matrix(p["gang"], p["controls"])
         self._names = target_names(p, rotors)
-        if len(self._names) != len(self._controls):
+        n_free = self._gang.shape[1]
+        if len(self._names) != n_free:
             raise ScenarioError(f"{len(self._names)} targets ({', '.join(self._names) or 'none'})"
-                                f" but {len(self._controls)} free controls; trim needs as many "
-                                f"controls as targets", key="controls")
+                                f" but {n_free} free controls (gangs count once); trim needs as "
+                                f"many controls as targets", key="controls")
         vs = [Variable("omega", "input", "rad/s", (), "speed of the reference rotor (sets the "
                        "revolution)", start=1.0)]
         for r in rotors:
@@ -110,6 +119,34 @@ class Trim(Component):
         vs += [Variable(f"residual_{n}", "output", "1", (), f"normalized residual of {n}",
                         group="status") for n in self._names]
         return vs
+
+    @staticmethod
+    def _gang_matrix(gangs, controls) -> np.ndarray:
+        """G [control, unknown]: du_controls = G du_unknowns (module doc)."""
+        seen: dict[str, int] = {}
+        columns = []
+        if not isinstance(gangs, list):
+            raise ScenarioError("expected a list of lists of controls", key="gang")
+        for i, g in enumerate(gangs):
+            if not isinstance(g, list) or len(g) < 2 or not all(isinstance(c, str) for c in g):
+                raise ScenarioError(f"gang {i}: expected a list of two or more controls, got {g!r}",
+                                    key="gang")
+            col = np.zeros(len(controls))
+            for c in g:
+                if c not in controls:
+                    raise ScenarioError(f"gang {i}: {c!r} is not one of the controls {controls}",
+                                        key="gang")
+                if c in seen:
+                    raise ScenarioError(f"{c!r} is in gang {seen[c]} and gang {i}", key="gang")
+                seen[c] = i
+                col[controls.index(c)] = 1.0
+            columns.append(col)
+        for j, c in enumerate(controls):
+            if c not in seen:
+                col = np.zeros(len(controls))
+                col[j] = 1.0
+                columns.append(col)
+        return np.array(columns).T
 
     # -------------------------------------------------------------------------------------
     def initialize(self, t0):
@@ -145,8 +182,8 @@ class Trim(Component):
             k = p["rotors"].index(r)
             S[k * N_ROWS:(k + 1) * N_ROWS, j] = self[f"{r}_load_sensitivity"][:, CONTROLS.index(c)]
         C = np.array([t.coef for t in targets])
-        J = C @ S
-        if not np.all(np.isfinite(J)) or np.linalg.matrix_rank(J) < len(self._controls):
+        J = C @ S @ self._gang
+        if not np.all(np.isfinite(J)) or np.linalg.matrix_rank(J) < self._gang.shape[1]:
             raise ComponentError(f"{self.name}: the targets {self._names} do not depend on the "
                                  f"controls {self.p['controls']} independently (singular "
                                  f"blade-element Jacobian); check rotors' load_sensitivity")
@@ -193,7 +230,9 @@ class Trim(Component):
         if self._J is None:
             self._J = self._jacobian(targets)
         elif self._last is not None:
-            du, dres = self._u - self._last[0], res - self._last[1]
+            # the unknowns' step (the gang's increment is any of its members')
+            du = np.linalg.lstsq(self._gang, self._u - self._last[0], rcond=None)[0]
+            dres = res - self._last[1]
             if du @ du > 0:
                 self._J += np.outer(dres - self._J @ du, du) / (du @ du)
         if self._iter >= p["max_iterations"]:
@@ -212,7 +251,7 @@ class Trim(Component):
         if biggest > limit:
             du *= limit / biggest
         self._last = (self._u.copy(), res)
-        self._u = self._u + du
+        self._u = self._u + self._gang @ du
         self._iter += 1
         self["iterations"] = self._iter
         for (r, c), u in zip(self._controls, self._u):

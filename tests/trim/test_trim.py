@@ -95,6 +95,34 @@ def test_coaxial_pair_trims_total_thrust_with_zero_net_yaw_moment():
                                                              rel=0.01)
 
 
+def test_ganged_collective_moves_both_rotors_by_the_same_increment_to_the_total_thrust():
+    """One collective lever for a coaxial pair: a single unknown meets the total thrust, and
+    the two collectives keep their initial difference."""
+    rotors = {"upper": _rotor("upper", rotation=-1, hub_b=[0.0, 0.0, 1.0]),
+              "lower": _rotor("lower", rotation=1)}
+    trim = Trim("trim", rotors=["upper", "lower"], controls=["upper.theta0", "lower.theta0"],
+                gang=[["upper.theta0", "lower.theta0"]], total_thrust=40000.0,
+                initial_deg={"upper.theta0": 6.0, "lower.theta0": 7.0}, tolerance=0.002)
+    events = _run(rotors, trim, revs=40)
+    assert trim["converged"] == 1.0
+    last = events[-1]
+    assert abs(last["residuals"]["total_thrust"]) <= 0.002 * 40000.0
+    ctrl = last["controls_deg"]
+    assert ctrl["lower.theta0"] - ctrl["upper.theta0"] == pytest.approx(1.0, abs=1e-9)
+    assert ctrl["upper.theta0"] != pytest.approx(6.0, abs=0.05)      # it did move
+    # the lower rotor, at 1 deg more, carries more thrust
+    assert float(rotors["lower"]["thrust"]) > float(rotors["upper"]["thrust"])
+
+
+def test_bad_gang_is_a_scenario_error_naming_the_control():
+    with pytest.raises(ScenarioError, match="'lower.theta1c' is not one of the controls"):
+        Trim("trim", rotors=["upper", "lower"], controls=["upper.theta0", "lower.theta0"],
+             gang=[["upper.theta0", "lower.theta1c"]], total_thrust=1.0)
+    with pytest.raises(ScenarioError, match="2 targets .* but 1 free controls"):
+        Trim("trim", rotors=["upper", "lower"], controls=["upper.theta0", "lower.theta0"],
+             gang=[["upper.theta0", "lower.theta0"]], total_thrust=1.0, yaw_balance=True)
+
+
 def test_rigid_rotor_cyclic_trims_hub_moments_to_zero_in_edgewise_flow():
     rotors = {"main": _rotor("main", theta0_deg=8.0)}
     trim = Trim("trim", rotors=["main"], controls=["main.theta0", "main.theta1c", "main.theta1s"],
