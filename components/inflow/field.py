@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import math
 
+import numba
 import numpy as np
 from numba import njit
 
@@ -326,7 +327,7 @@ def _lifted(x, y, z, t, t_rest, fwd, ex, ez, zlift, vconv, vmode, hist_t, hist, 
     return lx + a, ly + b, lz + c
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def field_kernel(pts, chi, vconv, vmode, t, t_rest, zlift, below, hist_t, hist, head, count, nb, mmax,
                  khat, imh, glt, glw, lu, lw, wsh, out, qtab=None, cst=None, fast=False):
     """ℓ at points pts[i, xyz] (W frame, /R) into out[i, xyz] (Peters' sign, /ΩR).
@@ -421,13 +422,40 @@ def field_lambda(model, pts_w: np.ndarray, zlift: float = 1.0,
     vt, vm = model.field_speeds()
     if below not in ("fei", "characteristic"):
         raise ValueError(f"below must be 'fei' or 'characteristic', got {below!r}")
-    field_kernel(pts, model.chi, vt, vm, model.t, model.t_rest, zlift, 0 if below == "fei" else 1,
-                 model.hist_t, model.hist,
-                 model.hist_head, model.hist_count, nb, model.mmax, kh, imh, GL_T, GL_W,
-                 lu, lw, np.asarray(model.wshift, float), out,
-                 None if exact else qbar_top_table(nb, model.mmax),
-                 None if exact else fast_constants(nb, model.mmax, kh), not exact)
+    args = (model.chi, vt, vm, model.t, model.t_rest, zlift, 0 if below == "fei" else 1,
+            model.hist_t, model.hist, model.hist_head, model.hist_count, nb, model.mmax, kh, imh,
+            GL_T, GL_W, lu, lw, np.asarray(model.wshift, float))
+    tail = (None if exact else qbar_top_table(nb, model.mmax),
+            None if exact else fast_constants(nb, model.mmax, kh), not exact)
+    chunks = _chunks(len(pts))
+    if len(chunks) == 1:
+        field_kernel(pts, *args, out, *tail)
+    else:     # every point is independent: the same numbers for any split (numba threads)
+        list(_pool().map(lambda c: field_kernel(pts[c], *args, out[c], *tail), chunks))
     return out
+
+
+PARALLEL_MIN_POINTS = 64     # below this a second thread costs more than it saves
+_POOL = None
+
+
+def _chunks(n: int) -> list[slice]:
+    """Contiguous chunks of n points, one per numba thread (numba.get_num_threads(): the study's
+    workers set NUMBA_NUM_THREADS = 1, so processes and threads do not oversubscribe)."""
+    threads = numba.get_num_threads()
+    if threads <= 1 or n < PARALLEL_MIN_POINTS:
+        return [slice(0, n)]
+    edges = np.linspace(0, n, threads + 1).astype(int)
+    return [slice(a, b) for a, b in zip(edges[:-1], edges[1:])]
+
+
+def _pool():
+    global _POOL
+    if _POOL is None or _POOL._max_workers != numba.get_num_threads():
+        from concurrent.futures import ThreadPoolExecutor
+        _POOL = ThreadPoolExecutor(max_workers=numba.get_num_threads(),
+                                   thread_name_prefix="inflow-field")
+    return _POOL
 
 
 def _gl01(n):

@@ -94,3 +94,22 @@ def test_fast_field_is_the_same_for_any_order_of_the_points():
     pts = _points()
     perm = np.random.default_rng(1).permutation(len(pts))
     np.testing.assert_array_equal(field_lambda(m, pts)[perm], field_lambda(m, pts[perm]))
+
+
+def test_field_is_the_same_on_one_thread_and_on_several():
+    """The points are split across numba threads (field._chunks): bit-identical results."""
+    import numba
+    threads = min(2, numba.config.NUMBA_NUM_THREADS)
+    if threads < 2:
+        pytest.skip("one numba thread on this machine")
+    m = _marched(30.0, revs=2)
+    pts = np.tile(_points(), (4, 1))          # above PARALLEL_MIN_POINTS
+    n0 = numba.get_num_threads()
+    try:
+        numba.set_num_threads(1)
+        one = field_lambda(m, pts)
+        numba.set_num_threads(threads)
+        many = field_lambda(m, pts)
+    finally:
+        numba.set_num_threads(n0)
+    np.testing.assert_array_equal(one, many)
