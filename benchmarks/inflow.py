@@ -24,6 +24,7 @@ import time
 for _var in ("OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ.setdefault(_var, "1")
 import numpy as np  # noqa: E402
+import numba
 from numba import njit
 from scipy.linalg import expm
 
@@ -268,14 +269,19 @@ def main(argv=None):
     centre = abs(field_lambda(m, np.zeros((1, 3)), exact=True)[0, 2])
     # exact=True is the evaluation of the kernel before the fast path (same code: Miller's Q̄
     # at every node, per-entry bracketing of the delayed coefficients), timed in the same run
+    # one core (the target), then every numba thread (field._chunks splits the points)
+    threads = numba.get_num_threads()
     for label, pts in (("above, z >= z_lift (series)", far), ("above, 0 <= z < z_lift (lift)", near),
                        ("below (characteristic + lift)", below)):
+        numba.set_num_threads(1)
         rate = _rate(lambda: field_lambda(m, pts), n)
         rate_old = _rate(lambda: field_lambda(m, pts, exact=True), n)
         err = np.max(np.abs(field_lambda(m, pts) - field_lambda(m, pts, exact=True))) / centre
-        print(f"field, numba kernel, {label:32s}: {rate:12.3e} points/s ({rate / rate_np:5.2f}x numpy, "
+        numba.set_num_threads(threads)
+        rate_all = _rate(lambda: field_lambda(m, pts), n)
+        print(f"field, numba kernel, {label:32s}: {rate:12.3e} points/s on one core ({rate / rate_np:5.2f}x numpy, "
               f"{rate / rate_old:4.1f}x the exact kernel {rate_old:9.3e}; max difference {err:.0e} "
-              f"of the centre value)")
+              f"of the centre value); {rate_all:9.3e} points/s on {threads} threads")
     vz_np = numpy_vz_above(m, far)
     vz_nb = field_lambda(m, far)[:, 2]
     rel = np.max(np.abs(vz_np - vz_nb)) / np.max(np.abs(vz_nb))
