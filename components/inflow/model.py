@@ -434,24 +434,6 @@ class FiniteStateInflow:
                     if self.mass_flow == "peters_he" else vt
         return max(vt, 1e-6), max(vm, 1e-6)
 
-    def delayed_coefficients(self, t_bar: float) -> np.ndarray:
-        """Coefficient sets 0-5 (layout as coefficients()) at an earlier time t̄ from the ring
-        buffer: linear in the blade frame of each harmonic (module doc), clamped to the
-        buffer's ends (a periodic continuation for a rotor in a steady periodic state)."""
-        self.sync_history()
-        size, head, c = self.history_size, self.hist_head, self.hist_count
-        order = [(head + i) % size for i in range(c)]
-        ts = self.hist_t[order]
-        if c == 1 or t_bar >= ts[-1]:
-            h = self.hist[order[-1], :6]
-        elif t_bar <= ts[0]:
-            h = self.hist[order[0], :6]
-        else:
-            j = int(np.searchsorted(ts, t_bar, side="right"))
-            w = (t_bar - ts[j - 1]) / (ts[j] - ts[j - 1])
-            h = (1 - w) * self.hist[order[j - 1], :6] + w * self.hist[order[j], :6]
-        return rotate_harmonics(h, self.wshift, t_bar)
-
     def reset_history(self, rest: bool = False):
         """Restart the ring buffer at the current state. rest=True: the fluid was at rest before
         now (a start from zero states); otherwise the current state stands for all earlier

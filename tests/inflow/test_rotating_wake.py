@@ -82,3 +82,19 @@ def test_marched_field_of_turning_blade_loads_matches_the_exact_delayed_pressure
     # the blade passage makes the exact field swing by up to 0.2 lambda_m near the plane
     assert np.ptp(exact[:, 1]) > 0.05 * lam
     assert err.max() < 0.1, err
+
+
+@pytest.mark.parametrize("chi_deg", [0.0, 40.0])
+def test_field_states_agree_in_a_steady_state(chi_deg):
+    """The steady Morillo solution of the loading is what the dynamic states settle to: in a
+    steady state (set_steady) the off-disk field is the same whichever states it reads."""
+    fields = {}
+    pts = np.array([[0.3, 0.2, 0.4], [0.7, -0.1, 1.5], [0.5, 0.3, -0.3], [1.4, 0.0, 0.2]])
+    for states in ("dynamic", "hybrid", "quasi_steady"):
+        m = FiniteStateInflow(6, n_blades=B, field_states=states)
+        m.set_flow(0.08 if chi_deg else 0.0, 0.0, math.radians(chi_deg) if chi_deg else None)
+        m.set_steady(m.tau_from_pressure(lambda r, p: 0.01 * np.sqrt(1 - r ** 2) * (1 + 0.3 * r * np.cos(p))))
+        fields[states] = field_lambda(m, pts)
+    scale = np.abs(fields["dynamic"]).max()
+    for states in ("hybrid", "quasi_steady"):
+        np.testing.assert_allclose(fields[states], fields["dynamic"], atol=1e-9 * scale)
