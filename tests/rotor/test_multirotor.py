@@ -73,13 +73,18 @@ FORWARD = {"rotors.0.inflow": {"n_order": 2}, "rotors.1.inflow": {"n_order": 2},
            "components.trim.settle_revs": 1.0}
 
 
+def _assert_trimmed(sc, rec, tolerance=0.005):
+    """The trim has converged and its last evaluation meets every target; returns that event."""
+    assert sc.system.components["trim"]["converged"] == 1.0
+    ev = [e for e in rec["events"] if e["kind"] == "trim_iteration"][-1]
+    assert max(abs(v) for v in ev["normalized"].values()) <= tolerance
+    return ev
+
+
 def test_forward_flight_trim_with_cyclic_meets_all_six_targets_mirrored():
     sc, rec, last, _ = _coax("coaxial_forward_noninteracting", revs=12, step_deg=10.0, ne=8,
                              extra=FORWARD)
-    assert sc.system.components["trim"]["converged"] == 1.0
-    ev = [e for e in rec["events"] if e["kind"] == "trim_iteration"][-1]
-    assert max(abs(v) for v in ev["normalized"].values()) <= 0.005
-    ctrl = ev["controls_deg"]
+    ctrl = _assert_trimmed(sc, rec)["controls_deg"]
     for c in ("theta0", "theta1c", "theta1s"):        # mirror images need mirrored controls
         assert ctrl[f"upper.{c}"] == pytest.approx(ctrl[f"lower.{c}"], abs=1e-9)
     assert last[("upper", "thrust")] == pytest.approx(last[("lower", "thrust")], rel=1e-9)
@@ -88,9 +93,7 @@ def test_forward_flight_trim_with_cyclic_meets_all_six_targets_mirrored():
 def test_upper_rotor_induces_more_on_the_lower_than_the_reverse_in_forward_flight():
     sc, rec, last, per_rev = _coax("coaxial_forward", revs=22, step_deg=10.0, ne=8,
                                    extra=FORWARD)
-    assert sc.system.components["trim"]["converged"] == 1.0
-    ev = [e for e in rec["events"] if e["kind"] == "trim_iteration"][-1]
-    assert max(abs(v) for v in ev["normalized"].values()) <= 0.005
+    _assert_trimmed(sc, rec)
     on_lower = -last["on_lower_by_upper"][..., 2].mean()
     on_upper = -last["on_upper_by_lower"][..., 2].mean()
     print(f"forward flight: added inflow on the lower {on_lower:.3f} m/s, on the upper "
