@@ -450,12 +450,13 @@ def _chunks(n: int) -> list[slice]:
 
 
 def _pool():
+    """One thread pool per numba thread count (numba.set_num_threads may change it)."""
     global _POOL
-    if _POOL is None or _POOL._max_workers != numba.get_num_threads():
+    n = numba.get_num_threads()
+    if _POOL is None or _POOL[0] != n:
         from concurrent.futures import ThreadPoolExecutor
-        _POOL = ThreadPoolExecutor(max_workers=numba.get_num_threads(),
-                                   thread_name_prefix="inflow-field")
-    return _POOL
+        _POOL = (n, ThreadPoolExecutor(max_workers=n, thread_name_prefix="inflow-field"))
+    return _POOL[1]
 
 
 def _gl01(n):

@@ -369,14 +369,15 @@ class FiniteStateInflow:
         v_m = (self.v_m if self.mass_flow == "peters_he" else self.v_t) if v_m is None else v_m
         o = self.offsets
         qs = self.field_states
+        if qs != "dynamic":
+            # the steady solution of this loading: at its own quasi-steady mass flow
+            vq_t, vq_m = self.quasi_steady_speeds(tau_hat)
         for gi, g in enumerate(self.groups):
             if g.size == 0:
                 continue
             val, grad = self._place[gi]
             a = x_all[o[2 + gi]:o[3 + gi]]
             if qs != "dynamic":
-                # the steady solution of this loading: at its own quasi-steady mass flow
-                vq_t, vq_m = self.quasi_steady_speeds(tau_hat)
                 v = np.full(g.size, vq_m)
                 if gi == 0:
                     v[self.i01] = vq_t
@@ -405,7 +406,8 @@ class FiniteStateInflow:
 
     def quasi_steady_speeds(self, tau_hat) -> tuple[float, float]:
         """(V_T, V) of the steady state of loading τ̂ in the current free stream (Glauert's λ_m
-        for its |C_T|)."""
+        for its |C_T|: a rotor pushed to negative thrust by another one's wake at start-up keeps
+        a finite speed too; the wake model itself assumes flow toward −z)."""
         ct = abs(4 / math.sqrt(3) * float(tau_hat[0][self.i01]))
         lm = self._glauert(ct)
         lam = max(self.lambda_f + lm, 0.0)
@@ -421,17 +423,11 @@ class FiniteStateInflow:
         steady states are unbounded; ordinary transients (a doubled thrust: √2) stay above it,
         and in a steady state both are the dynamic values (λ_m from the states equals Glauert's)."""
         vt, vm = self.v_t, (self.v_m if self.mass_flow == "peters_he" else self.v_t)
-        # |C_T|: a rotor pushed to negative thrust by another one's wake (start-up) keeps a
-        # finite field speed too; the wake model itself assumes flow toward −z
-        ct = abs(4 / math.sqrt(3) * float(self.tau_hat[0][self.i01]))
-        if ct > 0:
-            lm = self._glauert(ct)
-            lam = max(self.lambda_f + lm, 0.0)
-            vq = max(math.hypot(self.mu, lam), V_FLOOR)
-            if vt < FIELD_SPEED_FLOOR * vq:
-                vt = FIELD_SPEED_FLOOR * vq
-                vm = max(vm, FIELD_SPEED_FLOOR * (self.mu ** 2 + lam * (lam + lm)) / vq) \
-                    if self.mass_flow == "peters_he" else vt
+        if self.tau_hat[0][self.i01] != 0.0:
+            vq_t, vq_m = self.quasi_steady_speeds(self.tau_hat)
+            if vt < FIELD_SPEED_FLOOR * vq_t:
+                vt = FIELD_SPEED_FLOOR * vq_t
+                vm = max(vm, FIELD_SPEED_FLOOR * vq_m) if self.mass_flow == "peters_he" else vt
         return max(vt, 1e-6), max(vm, 1e-6)
 
     def reset_history(self, rest: bool = False):
