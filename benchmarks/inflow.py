@@ -139,6 +139,8 @@ def _old_rebuild(m, x):
     m.e_adj = tuple(np.linalg.solve(mm, lt @ (k[:, None] * c)) for mm, lt, k, c in
                     zip(m.mass, m.lt, m.k_adj, m.c_morillo))
     m.cinv = (lph[0], lph[1], *(np.linalg.solve(mm, lt) for mm, lt in zip(m.mass, m.lt)))
+    m.cm_odd = tuple(c[:, i] for c, i in zip(m.cinv[2:], m.odd_idx))   # what coefficients() reads
+    m._lm_row = m.c_ph[0][0]                                             # and lambda_m_from_states
     m._old_prop = None
 
 
@@ -218,10 +220,9 @@ def state_update_figures(n_orders):
                 fn()
             res[label] = (time.perf_counter() - t) / reps * 1e6
         v_m = mm.v_m if mm.mass_flow == "peters_he" else mm.v_t
-        c = mm.c_ph + mm.c_morillo
-        rb_new = _ms(lambda: Propagator(mm.b_ph + mm.b_morillo, mm.i01).update(dt, mm.v_t, v_m, c), 5)
-        rb_old = _ms(lambda: _old_propagator(mo, dt, mo.v_t, v_m), 5)
         x = mm._x_built
+        rb_new = _ms(lambda: Propagator(mm.b_ph + mm.b_morillo, mm.i01).update(dt, mm.v_t, v_m, x, mm.c_blocks_at), 5)
+        rb_old = _ms(lambda: _old_propagator(mo, dt, mo.v_t, v_m), 5)
         chi_new = _ms(lambda: mm._rebuild(x), 5)
         chi_old = _ms(lambda: mo._rebuild(x), 5)
         print(f"N = {n_order:2d} ({mm.n_states:3d} + {sum(g.size for g in mm.ph):3d} states): state update "

@@ -63,11 +63,13 @@ class InflowBase(Component):
         if params.get("max_harmonic") is not None and params["max_harmonic"] > params.get("n_order", 13) - 1:
             raise ComponentError(f"{self.name}: max_harmonic must be <= n_order - 1 = "
                                  f"{params.get('n_order', 13) - 1}, got {params['max_harmonic']}")
-        return FiniteStateInflow(int(params.get("n_order", 13)), params.get("max_harmonic"),
-                                 params.get("loading_filter", "half_last"),
-                                 params.get("mass_flow", self.default_mass_flow),
-                                 n_blades=params.get("n_blades"),
-                                 field_states=params.get("field_states", "dynamic"))
+        model = FiniteStateInflow(int(params.get("n_order", 13)), params.get("max_harmonic"),
+                                  params.get("loading_filter", "half_last"),
+                                  params.get("mass_flow", self.default_mass_flow),
+                                  n_blades=params.get("n_blades"),
+                                  field_states=params.get("field_states", "dynamic"))
+        model.adjoint_sets = params.get("below", "characteristic") == "fei"
+        return model
 
     def _probe_variables(self, params):
         out = []

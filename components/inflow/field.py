@@ -422,6 +422,10 @@ def field_lambda(model, pts_w: np.ndarray, zlift: float = 1.0,
     vt, vm = model.field_speeds()
     if below not in ("fei", "characteristic"):
         raise ValueError(f"below must be 'fei' or 'characteristic', got {below!r}")
+    if below == "fei" and not model.adjoint_sets:
+        raise ValueError("below = 'fei' reads the adjoint coefficient sets, which this model does "
+                         "not form (adjoint_sets = False: its component has below = "
+                         "'characteristic')")
     args = (model.chi, vt, vm, model.t, model.t_rest, zlift, 0 if below == "fei" else 1,
             model.hist_t, model.hist, model.hist_head, model.hist_count, nb, model.mmax, kh, imh,
             GL_T, GL_W, lu, lw, np.asarray(model.wshift, float))

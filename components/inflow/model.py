@@ -32,7 +32,7 @@ import numpy as np
 from scipy.linalg import lu_factor, lu_solve
 
 from . import matrices as mx
-from .propagator import Propagator, advance_states, skew_l_matrix, skew_structure
+from .propagator import Propagator, advance_states, skew_l_matrix, skew_powers, skew_structure
 from .special import pbar_table
 
 CHI_MAX = math.radians(89.0)   # skew cap: the Fei mapping s₀ = −z/cos χ needs cos χ > 0
@@ -49,6 +49,33 @@ MASS_FLOWS = ("peters_he", "uniform")
 # loading at that time (M⁻¹L̃ τ̂/V); or "hybrid": steady for the harmonics that are steady in the
 # fixed frame (harmonic_shifts w_m = 0), dynamic for the blade-passage ones (module doc)
 FIELD_STATES = ("dynamic", "quasi_steady", "hybrid")
+
+
+# skew-dependent matrices that need a solve: formed on first use after a change of χ (_rebuild)
+_SOLVED_SKEW = ("lt", "c_morillo", "c_ph", "cinv", "e_adj")
+_SKEW_TABLES: dict = {}
+
+
+def skew_tables(model) -> tuple:
+    """Per group (T, T_oo, A_odd): the powers of L̃(X) = Σ X^p T_p (skew_powers), flattened
+    [p, row·col]; T_oo the odd rows and columns (Peters-He L); A_odd = M⁻¹T_p on the odd columns.
+    They depend only on the truncation, so models of the same truncation share them (a module
+    cache, not part of a model's pickled state)."""
+    key = tuple((g.kind, g.m.tobytes(), g.n.tobytes()) for g in model.groups)
+    out = _SKEW_TABLES.get(key)
+    if out is None:
+        out = []
+        for g, gm, mass, i in zip(model.groups, model.gamma, model.mass, model.odd_idx):
+            t = skew_powers(skew_structure(g, gm))                      # [p, n, n]
+            t_odd = t[:, :, i]                                           # odd columns
+            a_odd = np.zeros_like(t_odd)
+            if g.size:
+                a = np.linalg.solve(mass, t_odd.transpose(1, 0, 2).reshape(g.size, -1))
+                a_odd = a.reshape(g.size, t.shape[0], i.size).transpose(1, 0, 2)
+            out.append((t.reshape(t.shape[0], -1), np.ascontiguousarray(t_odd[:, i, :]).reshape(t.shape[0], -1),
+                        np.ascontiguousarray(a_odd).reshape(t.shape[0], -1)))
+        out = _SKEW_TABLES[key] = tuple(out)
+    return out
 
 
 class InflowRangeError(ValueError):
@@ -104,6 +131,9 @@ class FiniteStateInflow:
         self.sigma_zeta = tuple(mx.psi_coefficients(g) for g in self.groups)
         self.filter = self._filter_weights(loading_filter)
         self.n_blades = None if n_blades is None else int(n_blades)
+        # coefficient sets 2, 3 (Fei's quasi-steady adjoint Δ) are formed only if a field below
+        # the disk is read with below = "fei" (components set this from their parameters)
+        self.adjoint_sets = True
         self.wshift = harmonic_shifts(self.mmax, self.n_blades)
         self.i01 = self.groups[0].index(0, 1)
         # states
@@ -117,6 +147,8 @@ class FiniteStateInflow:
         # flow
         self.mu, self.lambda_f, self.chi_override = 0.0, 0.0, None
         self.lambda_m, self.v_t, self.v_m, self.chi = 0.0, V_FLOOR, V_FLOOR, 0.0
+        self.b_ph = tuple(np.diag(1.0 / k) for k in self.k_ph)
+        self._prop = None
         self._x_built = None
         self._rebuild(0.0)
         self.t = 0.0
@@ -162,34 +194,68 @@ class FiniteStateInflow:
         return sum(g.size for g in self.groups)
 
     def _rebuild(self, x):
-        """L̃, L and everything derived from them for skew parameter X = tan(χ/2). Called on
-        every change of χ (each step in forward flight), so the χ-independent parts (the powers'
-        layout of L̃, the LU factors of M, B of Peters-He) are made once, and the propagator Φ is
-        not reset here: propagator.Propagator decides from the change of C whether it is stale."""
+        """Everything that depends on the skew parameter X = tan(χ/2) and is read every step:
+        the steady-state maps C⁻¹ restricted to the loaded (odd) columns, M⁻¹L̃ (Morillo) and
+        L (Peters-He), and the row of L⁻¹ that gives λ_m. L̃ is a polynomial in X (skew_powers), so
+        these are sums of fixed matrices (skew_tables); no solve. Called on every change of χ
+        (often each step in forward flight). What needs a solve with L̃, C = L̃⁻¹M (the
+        propagator, on its rare rebuilds) and the quasi-steady adjoint (below = "fei"), is
+        formed on first use after a change (__getattr__)."""
+        for name in _SOLVED_SKEW:
+            self.__dict__.pop(name, None)
         self._x_built = x
-        fixed = self.__dict__.get("_skew_fixed")
-        if fixed is None:
-            fixed = self._skew_fixed = (
-                tuple(skew_structure(g, gm) for g, gm in zip(self.groups, self.gamma)),
-                tuple(lu_factor(m, check_finite=False) for m in self.mass))
-            self.b_ph = tuple(np.diag(1.0 / k) for k in self.k_ph)
-            self.__dict__.setdefault("_prop", None)
-        structures, m_lu = fixed
-        self.lt = tuple(skew_l_matrix(st, x) for st in structures)
-        # C = L̃⁻¹ M (solve, never invert M: INFLOW-APPENDIX.md §5)
-        self.c_morillo = tuple(lu_solve(lu_factor(lt, check_finite=False), m, check_finite=False)
-                               for lt, m in zip(self.lt, self.mass))
-        lph = tuple(lt[np.ix_(i, i)] for lt, i in zip(self.lt, self.odd_idx))
-        self.c_ph = tuple(np.linalg.inv(l) for l in lph)
-        # C⁻¹ for the exact steady state x_ss = C⁻¹(τ̂/V): M⁻¹L̃ (Morillo), L (Peters-He)
-        cm = tuple(lu_solve(f, lt, check_finite=False) for f, lt in zip(m_lu, self.lt))
-        self.cinv = (lph[0], lph[1], *cm)
-        # quasi-steady adjoint Δ = M⁻¹ L̃ K L̃⁻¹ M a (INFLOW-APPENDIX.md §8)
-        self.e_adj = tuple(c_inv @ (k[:, None] * c) for c_inv, k, c in zip(cm, self.k_adj, self.c_morillo))
+        tables = skew_tables(self)
+        pw = float(x) ** np.arange(tables[0][0].shape[0])
+        # L restricted to the odd states (Peters-He) and M⁻¹L̃ restricted to the odd columns
+        lph = tuple((pw @ t_oo).reshape(i.size, i.size) for (_, t_oo, _), i in zip(tables, self.odd_idx))
+        self.cm_odd = tuple((pw @ a_odd).reshape(g.size, i.size)
+                            for (_, _, a_odd), g, i in zip(tables, self.groups, self.odd_idx))
+        # row (0,1) of L⁻¹ (λ_m = (2/√3)(L⁻¹α)_(0,1), i01 is the first odd cosine state)
+        e01 = np.zeros(lph[0].shape[0])
+        e01[0] = 1.0
+        self._lm_row = np.linalg.solve(lph[0].T, e01)
         # the loaded (odd) columns of C⁻¹, flat, for propagator.advance_states
-        self._cinv_odd = np.concatenate(
-            [lph[0].ravel(), lph[1].ravel(),
-             *(np.ascontiguousarray(c[:, i]).ravel() for c, i in zip(cm, self.odd_idx))])
+        self._cinv_odd = np.concatenate([lph[0].ravel(), lph[1].ravel(),
+                                         *(c.ravel() for c in self.cm_odd)])
+
+    def __getattr__(self, name):
+        """The skew-dependent matrices that need a solve, formed on first use after a change of
+        χ (_rebuild drops them): lt = L̃, c_morillo = C = L̃⁻¹M, c_ph = L⁻¹, cinv (all columns of C⁻¹), e_adj =
+        the quasi-steady adjoint Δ = M⁻¹ L̃ K L̃⁻¹ M a (INFLOW-APPENDIX.md §8)."""
+        if name in _SOLVED_SKEW and "_x_built" in self.__dict__:
+            self.__dict__.update(self.skew_solved(self._x_built))
+            return self.__dict__[name]
+        raise AttributeError(f"{type(self).__name__!s} has no attribute {name!r}")
+
+    def skew_solved(self, x) -> dict:
+        """lt, c_morillo, c_ph, cinv, e_adj at skew parameter X (see __getattr__), for any X: the
+        current model is not changed. C = L̃⁻¹M by a solve, never M⁻¹ (INFLOW-APPENDIX.md §5)."""
+        lt, c_ph, c = self._skew_c(x)
+        cm = tuple(lu_solve(f, l, check_finite=False) for f, l in zip(self._mass_lu(), lt))
+        lph = tuple(l[np.ix_(i, i)] for l, i in zip(lt, self.odd_idx))
+        return {"lt": lt, "c_morillo": c, "c_ph": c_ph, "cinv": (lph[0], lph[1], *cm),
+                "e_adj": tuple(ci @ (k[:, None] * cc) for ci, k, cc in zip(cm, self.k_adj, c))}
+
+    def _skew_c(self, x):
+        """(L̃, L⁻¹ of Peters-He, C = L̃⁻¹M of Morillo) at skew parameter X, per group."""
+        pw = float(x) ** np.arange(skew_tables(self)[0][0].shape[0])
+        lt = tuple((pw @ t).reshape(g.size, g.size) for (t, _, _), g in zip(skew_tables(self), self.groups))
+        c = tuple(np.linalg.solve(l, m) if l.size else np.zeros((0, 0)) for l, m in zip(lt, self.mass))
+        c_ph = tuple(np.linalg.inv(l[np.ix_(i, i)]) for l, i in zip(lt, self.odd_idx))
+        return lt, c_ph, c
+
+    def c_blocks_at(self, x) -> tuple:
+        """C of the four state blocks at skew parameter X (the propagator's rebuilds)."""
+        if "c_morillo" in self.__dict__ and x == self._x_built:
+            return self.c_ph + self.c_morillo
+        _, c_ph, c = self._skew_c(x)
+        return c_ph + c
+
+    def _mass_lu(self):
+        lu = self.__dict__.get("_m_lu")
+        if lu is None:
+            lu = self._m_lu = tuple(lu_factor(m, check_finite=False) for m in self.mass)
+        return lu
 
     # ---------------------------------------------------------------- loading
     def tau_from_blades(self, lift_bar, rbar, drbar, psi):
@@ -284,7 +350,7 @@ class FiniteStateInflow:
     # ---------------------------------------------------------------- dynamics
     def lambda_m_from_states(self) -> float:
         """λ_m = (2/√3)(L⁻¹α)_(0,1) (DESIGN.md §5.3)."""
-        return (2 / math.sqrt(3)) * float(self.c_ph[0][0] @ self.alpha[0])
+        return (2 / math.sqrt(3)) * float(self._lm_row @ self.alpha[0])
 
     def step(self, dt_bar: float, tau_hat):
         """Advance both state sets by dt̄ = Ω dt with τ̂ held (zero-order hold):
@@ -308,7 +374,7 @@ class FiniteStateInflow:
         pr = self._prop
         if pr is None:
             self._prop = pr = Propagator(self.b_ph + self.b_morillo, self.i01)
-        pr.update(dt_bar, v_t, v_m, self.c_ph + self.c_morillo)
+        pr.update(dt_bar, v_t, v_m, self._x_built, self.c_blocks_at)
         advance_states(self.x_all, self.offsets, self.odd_offsets, pr.phi, self._cinv_odd,
                        tau[0], tau[1], self.odd_idx[0], self.odd_idx[1], v_t, v_m)
         self.t += dt_bar
@@ -381,14 +447,16 @@ class FiniteStateInflow:
                 v = np.full(g.size, vq_m)
                 if gi == 0:
                     v[self.i01] = vq_t
-                a_qs = self.cinv[2 + gi] @ (tau_hat[gi] / v)
+                odd = self.odd_idx[gi]
+                a_qs = self.cm_odd[gi] @ (tau_hat[gi][odd] / v[odd])    # τ̂ loads odd states only
                 a = a_qs if qs == "quasi_steady" else np.where(self.wshift[g.m] == 0, a_qs, a)
-            delta = self.e_adj[gi] @ a
             p = tau_hat[gi]
             out[0, gi] = val @ a
             out[1, gi] = grad @ a
-            out[2, gi] = val @ delta
-            out[3, gi] = grad @ delta
+            if self.adjoint_sets:
+                delta = self.e_adj[gi] @ a
+                out[2, gi] = val @ delta
+                out[3, gi] = grad @ delta
             out[4, gi] = val @ p
             out[5, gi] = val @ (self.k_adj[gi] * p)
         return out.reshape(6, 2, self.mmax + 1, self.kb)

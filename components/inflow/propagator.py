@@ -10,7 +10,8 @@ The split matters for cost: x_ss is formed every step from the current C⁻¹ (t
 step) and the current V, so a steady state is exact whatever Φ is, and Φ only sets the transient
 rates. Φ is therefore rebuilt only when those rates would move by more than REBUILD_TOL: by the
 relative change of V_T or V plus RATE_PER_C times the relative change of C (Frobenius norm) since
-Φ was built, or when dt̄ changes. REBUILD_TOL = 1 %, half the 2 % contract of model.step: a
+Φ was built (estimated from the move of the skew parameter X and the sensitivity of C to it
+measured at the build, so C itself, a solve, is formed only on a rebuild), or when dt̄ changes. REBUILD_TOL = 1 %, half the 2 % contract of model.step: a
 thrust step with V frozen within 2 % strayed from the exact exponential by 2.0 % of the
 transient (tests/inflow/test_propagator.py), with 1 % by 1 %; a rebuild costs a few ms. In forward flight χ moves a little every step (with
 λ_m); rebuilding Φ on every such move made the exponentials the dominant inflow cost.
@@ -32,6 +33,7 @@ from . import matrices as mx
 
 REBUILD_TOL = 0.01      # rates within 1 %: trajectories within 2 % of the exact exponential
 RATE_PER_C = 1.5        # relative rate change per relative change of C (module doc)
+SENS_DX = 1e-3          # secant step in X = tan(χ/2) for the sensitivity of C (rate_change)
 
 
 @njit(cache=True, fastmath=True)
@@ -112,33 +114,38 @@ class Propagator:
         self.dt_bar = None
         self.v_t = self.v_m = 0.0
         self.c_blocks = None
-        self.c_norms = None
+        self.x_skew = 0.0
+        self.c_sensitivity = 0.0
         self.phi = np.zeros(0)
         self.n_builds = 0
 
-    def rate_change(self, dt_bar: float, v_t: float, v_m: float, c_blocks) -> float:
+    def rate_change(self, dt_bar: float, v_t: float, v_m: float, x_skew: float) -> float:
         """Estimated relative change of the transient rates since the build (inf: none yet or
-        dt̄ changed)."""
+        dt̄ changed): that of V, plus RATE_PER_C times that of C, which is the skew parameter's
+        move |X − X_b| times the secant sensitivity of C measured at the build (the rebuild
+        threshold is small, so C is linear in X over it)."""
         if self.c_blocks is None or dt_bar != self.dt_bar:
             return np.inf
         dv = max(abs(v_t - self.v_t) / self.v_t, abs(v_m - self.v_m) / self.v_m)
-        if c_blocks[0] is self.c_blocks[0] and c_blocks[2] is self.c_blocks[2]:
-            return dv      # χ unchanged (model._rebuild makes new arrays when it changes)
-        dc = max(float(np.linalg.norm(c - c0)) / n0 if n0 > 0 else 0.0
-                 for c, c0, n0 in zip(c_blocks, self.c_blocks, self.c_norms))
-        return dv + RATE_PER_C * dc
+        return dv + RATE_PER_C * self.c_sensitivity * abs(x_skew - self.x_skew)
 
-    def update(self, dt_bar: float, v_t: float, v_m: float, c_blocks) -> bool:
-        """Rebuild Φ if the rates moved by more than REBUILD_TOL; True if rebuilt."""
-        if self.rate_change(dt_bar, v_t, v_m, c_blocks) <= REBUILD_TOL:
+    def update(self, dt_bar: float, v_t: float, v_m: float, x_skew: float, c_at) -> bool:
+        """Rebuild Φ if the rates moved by more than REBUILD_TOL; True if rebuilt. c_at(X): the
+        C blocks at skew parameter X (called only on a rebuild, twice: at X and X + SENS_DX)."""
+        if self.rate_change(dt_bar, v_t, v_m, x_skew) <= REBUILD_TOL:
             return False
+        c_blocks = c_at(x_skew)
         sizes = [b.shape[0] for b in self.b_blocks]
         vv = mass_flow_vectors(sizes, self.i01, v_t, v_m)
         phis = exact_propagators(self.b_blocks, c_blocks, vv, dt_bar)
         self.phi = np.concatenate([p.ravel() for p in phis])
-        self.dt_bar, self.v_t, self.v_m = dt_bar, v_t, v_m
+        self.dt_bar, self.v_t, self.v_m, self.x_skew = dt_bar, v_t, v_m, x_skew
         self.c_blocks = tuple(c_blocks)
-        self.c_norms = tuple(float(np.linalg.norm(c)) for c in c_blocks)
+        # relative change of C per unit X (largest block), by a secant toward larger skew
+        shifted = c_at(x_skew + SENS_DX)
+        self.c_sensitivity = max((float(np.linalg.norm(c1 - c0) / np.linalg.norm(c0)) / SENS_DX
+                                  for c0, c1 in zip(c_blocks, shifted) if c0.size and np.any(c0)),
+                                 default=0.0)
         self.n_builds += 1
         return True
 
@@ -165,3 +172,12 @@ def skew_l_matrix(structure, x: float) -> np.ndarray:
     top = int(max(near.max(initial=0), far.max(initial=0)))
     pw = float(x) ** np.arange(top + 1).astype(float)
     return (pw[near] + sign * pw[far]) * gamma
+
+
+def skew_powers(structure) -> np.ndarray:
+    """L̃(X) = Σ_p X^p T_p: the coefficient matrices T[p] of skew_structure (L̃ is a polynomial in
+    X of degree 2M), so that L̃ and M⁻¹L̃ at any skew are sums of fixed matrices, no solve."""
+    gamma, near, far, sign = structure
+    top = int(max(near.max(initial=0), far.max(initial=0)))
+    p = np.arange(top + 1)[:, None, None]
+    return gamma[None] * ((near[None] == p) + sign[None] * (far[None] == p))
