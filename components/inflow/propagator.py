@@ -115,24 +115,32 @@ class Propagator:
         self.v_t = self.v_m = 0.0
         self.c_blocks = None
         self.x_skew = 0.0
-        self.c_sensitivity = 0.0
+        self.c_sensitivity = None
         self.phi = np.zeros(0)
         self.n_builds = 0
 
-    def rate_change(self, dt_bar: float, v_t: float, v_m: float, x_skew: float) -> float:
+    def rate_change(self, dt_bar: float, v_t: float, v_m: float, x_skew: float, c_at) -> float:
         """Estimated relative change of the transient rates since the build (inf: none yet or
         dt̄ changed): that of V, plus RATE_PER_C times that of C, which is the skew parameter's
-        move |X − X_b| times the secant sensitivity of C measured at the build (the rebuild
-        threshold is small, so C is linear in X over it)."""
+        move |X − X_b| times the secant sensitivity of C at X_b (the rebuild threshold is small,
+        so C is linear in X over it). The sensitivity costs two C's (solves): it is measured only
+        once X has moved since the build (never in hover or at a prescribed skew)."""
         if self.c_blocks is None or dt_bar != self.dt_bar:
             return np.inf
         dv = max(abs(v_t - self.v_t) / self.v_t, abs(v_m - self.v_m) / self.v_m)
+        if x_skew == self.x_skew or dv > REBUILD_TOL:
+            return dv
+        if self.c_sensitivity is None:
+            shifted = c_at(self.x_skew + SENS_DX)
+            self.c_sensitivity = max((float(np.linalg.norm(c1 - c0) / np.linalg.norm(c0)) / SENS_DX
+                                      for c0, c1 in zip(self.c_blocks, shifted) if c0.size and np.any(c0)),
+                                     default=0.0)
         return dv + RATE_PER_C * self.c_sensitivity * abs(x_skew - self.x_skew)
 
     def update(self, dt_bar: float, v_t: float, v_m: float, x_skew: float, c_at) -> bool:
         """Rebuild Φ if the rates moved by more than REBUILD_TOL; True if rebuilt. c_at(X): the
-        C blocks at skew parameter X (called only on a rebuild, twice: at X and X + SENS_DX)."""
-        if self.rate_change(dt_bar, v_t, v_m, x_skew) <= REBUILD_TOL:
+        C blocks at skew parameter X (called on a rebuild, and for the sensitivity)."""
+        if self.rate_change(dt_bar, v_t, v_m, x_skew, c_at) <= REBUILD_TOL:
             return False
         c_blocks = c_at(x_skew)
         sizes = [b.shape[0] for b in self.b_blocks]
@@ -141,11 +149,7 @@ class Propagator:
         self.phi = np.concatenate([p.ravel() for p in phis])
         self.dt_bar, self.v_t, self.v_m, self.x_skew = dt_bar, v_t, v_m, x_skew
         self.c_blocks = tuple(c_blocks)
-        # relative change of C per unit X (largest block), by a secant toward larger skew
-        shifted = c_at(x_skew + SENS_DX)
-        self.c_sensitivity = max((float(np.linalg.norm(c1 - c0) / np.linalg.norm(c0)) / SENS_DX
-                                  for c0, c1 in zip(c_blocks, shifted) if c0.size and np.any(c0)),
-                                 default=0.0)
+        self.c_sensitivity = None          # relative change of C per unit X, measured when needed
         self.n_builds += 1
         return True
 
