@@ -174,3 +174,22 @@ def test_state_round_trip_restores_the_same_future():
     d = _disk(loading="elliptic")
     d.initialize(0.0)
     d.set_state(d.get_state())
+
+
+def test_adjoint_sets_follow_the_below_method_and_a_mismatch_is_named():
+    """Fei's adjoint coefficient sets (a solve per change of skew) are formed only by components
+    with below = "fei"; reading the field with "fei" from a "characteristic" model is an error
+    that says so; and the two independent formulas agree below a hovering uniform disk (to
+    1e-4 w0 measured, 0.5 % asserted)."""
+    from components.inflow.field import field_lambda
+    char, fei = _disk(below="characteristic"), _disk(below="fei")
+    assert not char.model.adjoint_sets and fei.model.adjoint_sets
+    for d in (char, fei):
+        d.initialize(0.0)
+        d.step(0.0, 0.01)
+    pts = np.array([[0.0, 0.0, -0.5], [0.5, 0.0, -1.0]])
+    with pytest.raises(ValueError, match="adjoint"):
+        field_lambda(char.model, pts, below="fei")
+    a = char.velocity_at(pts)
+    b = fei.velocity_at(pts)
+    np.testing.assert_allclose(a, b, atol=0.005 * W0)
