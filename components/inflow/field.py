@@ -32,7 +32,8 @@ import numba
 import numpy as np
 from numba import njit
 
-from .history import _active_m, _coef_at, _coef_at_memo, _coef_avg, _coef_avg_fast
+from .field_batch import BATCH, EDGE_EPS, batch_scratch, series_batch
+from .history import _active_m, _coef_at, _coef_avg, _coef_avg_fast
 from .special import (GL_T, GL_W, PB_A, PB_AINV, PB_KD, QTOP_POINTS, ellipsoidal, pbar_table,
                       qbar_table, qbar_top_table)
 
@@ -45,7 +46,6 @@ _LX6, _LW6 = np.polynomial.legendre.leggauss(6)
 LIFT_U6 = 0.5 * (_LX6 + 1.0)
 LIFT_W6 = 0.5 * _LW6
 RIM_NEAR = 0.35
-EDGE_EPS = 1e-7   # points closer than this (in ν and η) to the rim are evaluated at ν = η = EDGE_EPS
 
 
 @njit(cache=True)
@@ -98,128 +98,11 @@ def _contract(coef_val, coef_grad, nb, mmax, cpsi, spsi, val, gr, gz, gt, trig, 
     return cpsi * rad - spsi * tan, spsi * rad + cpsi * tan, lz
 
 
-@njit(cache=True)
-def _series_fast(x, y, z, cval, cgrad, use_val, mact, nb, mmax, cst, qtab, col, lq):
-    """:func:`_basis` then :func:`_contract` in one pass per harmonic m (skipped if mact[m] = 0:
-    zero coefficients), the same ℓ to ~1e-11 relative: P̄ by the recurrences of
-    :func:`special.pbar_table` (P̄ = s·P̄/s for m ≥ 1), Q̄ from the tabulated top pair by the
-    backward recurrence (:func:`special.qbar_fast`), cos mψ, sin mψ by angle addition. Per m the
-    k-sums A = Σ c sP̄'Q̄, B = Σ c P̄Q̄', T = Σ c (P̄/s)Q̄, W = Σ a P̄Q̄ come first, then the chain
-    rule of :func:`_basis` once. cst = :func:`fast_constants`; col: scratch (8, nb + 3)."""
-    nu, eta, _ = ellipsoidal(x, y, z)
-    if nu < EDGE_EPS and eta < EDGE_EPS:
-        nu, eta = EDGE_EPS, EDGE_EPS
-    rr = math.sqrt(x * x + y * y)
-    cpsi, spsi = (x / rr, y / rr) if rr > 0.0 else (1.0, 0.0)
-    s = math.sqrt(max(0.0, 1.0 - nu * nu))
-    opq = 1.0 + eta * eta
-    iopq = 1.0 / opq
-    u = math.sqrt(opq)
-    iu = 1.0 / u
-    inv = 1.0 / (nu * nu + eta * eta)
-    ntop = nb + 1
-    # Lagrange weights on the uniform θ grid of the Q̄ table (special.qbar_fast)
-    npan = qtab.shape[0] - 1
-    npt = lq.shape[0]
-    tt = math.atan(eta) * (npan / (0.5 * math.pi))
-    i0 = min(max(int(tt) - npt // 2 + 1, 0), npan + 1 - npt)
-    xl = tt - i0
-    for j in range(npt):
-        wj = cst[6, 0, j]
-        for l in range(npt):
-            if l != j:
-                wj *= xl - l
-        lq[j] = wj
-    c1 = iu ** ntop
-    c0 = c1 * iu
-    p, pt, sdp, q, dq, p1 = col[0], col[1], col[2], col[3], col[4], col[5]
-    rad = 0.0
-    tan = 0.0
-    lz = 0.0
-    cm, sm = 1.0, 0.0
-    diag_t = 1.0
-    for m in range(mmax + 1):
-        if m > 0:
-            cm, sm = cm * cpsi - sm * spsi, sm * cpsi + cm * spsi
-            diag_t = math.sqrt(1.5) if m == 1 else diag_t * cst[5, m, 0] * s
-        if mact[m] == 0:
-            continue
-        # P̄ column (special.pbar_table): m = 0 directly, m ≥ 1 through P̄/s
-        if m == 0:
-            p[0] = 1.0
-            p[1] = math.sqrt(3.0) * nu
-            for n in range(2, nb + 1):
-                p[n] = cst[0, 0, n] * (nu * p[n - 1] - p[n - 2] * cst[1, 0, n])
-            # s dP̄_n^0/dν = √(n(n+1)) P̄_n^1 = √(n(n+1)) s (P̄_n^1/s)
-            t1 = math.sqrt(1.5)
-            pa = t1
-            pb = math.sqrt(5.0) * nu * t1
-            sdp[0] = 0.0
-            sdp[1] = cst[4, 0, 1] * s * pa
-            if nb >= 2:
-                sdp[2] = cst[4, 0, 2] * s * pb
-            for n in range(3, nb + 1):
-                pc = cst[0, 1, n] * (nu * pb - pa * cst[1, 1, n])
-                sdp[n] = cst[4, 0, n] * s * pc
-                pa, pb = pb, pc
-        else:
-            pt[m] = diag_t
-            p[m] = diag_t * s
-            if m + 1 <= nb:
-                pt[m + 1] = math.sqrt(2.0 * m + 3.0) * nu * diag_t
-                p[m + 1] = s * pt[m + 1]
-            for n in range(m + 2, nb + 1):
-                pt[n] = cst[0, m, n] * (nu * pt[n - 1] - pt[n - 2] * cst[1, m, n])
-                p[n] = s * pt[n]
-            sdp[m] = -m * nu * pt[m]
-            for n in range(m + 1, nb + 1):
-                sdp[n] = -n * nu * pt[n] + cst[2, m, n] * pt[n - 1]
-        # Q̄ column: top pair from the table, then down (special.qbar_fast)
-        ga = 0.0
-        gb = 0.0
-        for j in range(npt):
-            ga += lq[j] * qtab[i0 + j, m, 0]
-            gb += lq[j] * qtab[i0 + j, m, 1]
-        q[ntop] = ga * c0
-        q[ntop - 1] = gb * c1
-        for n in range(ntop - 1, m, -1):
-            q[n - 1] = q[n + 1] + cst[3, m, n] * eta * q[n]
-        a0 = a1 = b0 = b1 = t0 = t1 = w0 = w1 = 0.0
-        for k in range(m, nb + 1):
-            qk = q[k]
-            dqk = -((k + 1.0) * eta * qk + q[k + 1] * cst[7, m, k]) * iopq
-            c0g = cgrad[0, m, k]
-            c1g = cgrad[1, m, k]
-            sq = sdp[k] * qk
-            pd = p[k] * dqk
-            a0 += c0g * sq
-            a1 += c1g * sq
-            b0 += c0g * pd
-            b1 += c1g * pd
-            if m > 0:
-                tq = pt[k] * qk
-                t0 += c0g * tq
-                t1 += c1g * tq
-            if use_val:
-                pq = p[k] * qk
-                w0 += cval[0, m, k] * pq
-                w1 += cval[1, m, k] * pq
-        ga = a0 * cm + a1 * sm
-        gb = b0 * cm + b1 * sm
-        rad += u * (-nu * ga + eta * s * gb) * inv
-        tan += m * iu * (t1 * cm - t0 * sm)
-        if use_val:
-            lz += w0 * cm + w1 * sm
-        else:
-            lz += (eta * s * ga + nu * u * u * gb) * inv
-    return cpsi * rad - spsi * tan, spsi * rad + cpsi * tan, lz
-
-
 _FC: dict = {}
 
 
 def fast_constants(nb: int, mmax: int, khat: np.ndarray) -> np.ndarray:
-    """Constants of :func:`_series_fast`, layout [kind, m, n]: 0, 1: the P̄ recurrence a_n^m and
+    """Constants of :func:`field_batch.series_batch`, layout [kind, m, n]: 0, 1: the P̄ recurrence a_n^m and
     1/a_(n−1)^m; 2: the derivative factor (special.PB_*); 3: (2n+1) K̂_n^m; 4: √(n(n+1));
     5: √((2m+1)/(2m)) (n = 0); 6: 1/Π_(l≠j)(j−l) of the Lagrange weights (m = 0, n = j);
     7: 1/K̂_n^m."""
@@ -244,26 +127,31 @@ def fast_constants(nb: int, mmax: int, khat: np.ndarray) -> np.ndarray:
 
 
 @njit(cache=True)
-def _segment(x, y, z, s1, t, sp, ex, ez, vconv, vmode, hist_t, hist, head, count, nb, mmax,
-             khat, imh, glt, glw, lu, lw, w, reverse=False, fast=False):
-    """−∫₀^s₁ ∇Φ_p(x + s e, t − s/V) ds for pressure set sp, along a segment wholly above or
-    wholly below the plane (below: Φ_p odd in z, so ∇Φ_p(x, y, −z) = (−∂x, −∂y, ∂z)Φ_p(x, y, z)).
-    Gauss-Legendre in u, s = s₁u² (reverse: s = s₁(1 − u²), nodes crowded at the far end, where
-    a line from below meets the plane, possibly at the rim); 12 nodes if the segment passes near
-    the rim or is reversed (below the plane), else 6.
-    The history holds τ̂; Φ_p = Σ (τ̂/V) Φ uses today's mass flow (V_T for (0,1), vmode for the
-    rest), the same V as the convection speed of the characteristic.
-    fast: :func:`_series_fast` and :func:`_coef_avg_fast` (w[15:]: memos, masks, Q̄ table)."""
-    p, pt, sdp, q, dq, val, gr, gz, gt, trig, cv, cg, cp, wk, wsh = w[:15]
-    memo, mact_p, qtab, lq, cst, col = w[15][2], w[17], w[18], w[19], w[20], w[21]
-    lx = ly = lz = 0.0
+def _lift_nodes(x, y, z, s1, ex, ez, lu, lw, reverse):
+    """Gauss-Legendre nodes and weights on [0, 1] of a lift segment of :func:`_segment`: (lu, lw)
+    if the segment passes within RIM_NEAR of the rim or is reversed, else the 6-node rule."""
     dmin = 1e300
     for j in range(9):
         sj = s1 * (j / 8.0) ** 2
         xj = x + sj * ex
         zj = z + sj * ez
         dmin = min(dmin, math.hypot(math.sqrt(xj * xj + y * y) - 1.0, zj))
-    nodes, weights = (lu, lw) if (dmin < RIM_NEAR or reverse) else (LIFT_U6, LIFT_W6)
+    return (lu, lw) if (dmin < RIM_NEAR or reverse) else (LIFT_U6, LIFT_W6)
+
+
+@njit(cache=True)
+def _segment(x, y, z, s1, t, sp, ex, ez, vconv, vmode, hist_t, hist, head, count, nb, mmax,
+             khat, imh, glt, glw, lu, lw, w, reverse=False):
+    """−∫₀^s₁ ∇Φ_p(x + s e, t − s/V) ds for pressure set sp, along a segment wholly above or
+    wholly below the plane (below: Φ_p odd in z, so ∇Φ_p(x, y, −z) = (−∂x, −∂y, ∂z)Φ_p(x, y, z)).
+    Gauss-Legendre in u, s = s₁u² (reverse: s = s₁(1 − u²), nodes crowded at the far end, where
+    a line from below meets the plane, possibly at the rim); 12 nodes if the segment passes near
+    the rim or is reversed (below the plane), else 6 (:func:`_lift_nodes`).
+    The history holds τ̂; Φ_p = Σ (τ̂/V) Φ uses today's mass flow (V_T for (0,1), vmode for the
+    rest), the same V as the convection speed of the characteristic."""
+    p, pt, sdp, q, dq, val, gr, gz, gt, trig, cv, cg, cp, wk, wsh = w
+    lx = ly = lz = 0.0
+    nodes, weights = _lift_nodes(x, y, z, s1, ex, ez, lu, lw, reverse)
     ub = 0.0
     for g in range(nodes.shape[0]):
         s = s1 * nodes[g] * nodes[g]
@@ -275,21 +163,15 @@ def _segment(x, y, z, s1, t, sp, ex, ez, vconv, vmode, hist_t, hist, head, count
         if reverse:
             s, s_lo, s_hi = s1 - s, s1 - s_hi, s1 - s_lo
         zs = z + s * ez
-        if fast:
-            _coef_avg_fast(hist_t, hist, head, count, t - s_hi / vconv, t - s_lo / vconv, sp, wsh,
-                           vconv, vmode, cp, memo)
-            gx, gy, gzz = _series_fast(x + s * ex, y, abs(zs), cp, cp, False, mact_p, nb, mmax,
-                                       cst, qtab, col, lq)
-        else:
-            _coef_avg(hist_t, hist, head, count, t - s_hi / vconv, t - s_lo / vconv, sp, wsh, cp)
-            for gg in range(cp.shape[0]):
-                for mm in range(cp.shape[1]):
-                    for kk in range(cp.shape[2]):
-                        cp[gg, mm, kk] /= vmode
-            cp[0, 0, 1] *= vmode / vconv
-            cpsi, spsi = _basis(x + s * ex, y, abs(zs), nb, mmax, khat, imh, glt, glw,
-                                p, pt, sdp, q, dq, val, gr, gz, gt, trig, wk)
-            gx, gy, gzz = _contract(cp, cp, nb, mmax, cpsi, spsi, val, gr, gz, gt, trig, False)
+        _coef_avg(hist_t, hist, head, count, t - s_hi / vconv, t - s_lo / vconv, sp, wsh, cp)
+        for gg in range(cp.shape[0]):
+            for mm in range(cp.shape[1]):
+                for kk in range(cp.shape[2]):
+                    cp[gg, mm, kk] /= vmode
+        cp[0, 0, 1] *= vmode / vconv
+        cpsi, spsi = _basis(x + s * ex, y, abs(zs), nb, mmax, khat, imh, glt, glw,
+                            p, pt, sdp, q, dq, val, gr, gz, gt, trig, wk)
+        gx, gy, gzz = _contract(cp, cp, nb, mmax, cpsi, spsi, val, gr, gz, gt, trig, False)
         if zs < 0.0:
             gx, gy = -gx, -gy
         f = 2.0 * s1 * nodes[g] * weights[g]
@@ -301,24 +183,17 @@ def _segment(x, y, z, s1, t, sp, ex, ez, vconv, vmode, hist_t, hist, head, count
 
 @njit(cache=True)
 def _lifted(x, y, z, t, t_rest, fwd, ex, ez, zlift, vconv, vmode, hist_t, hist, head, count, nb, mmax,
-            khat, imh, glt, glw, lu, lw, w, fast=False):
+            khat, imh, glt, glw, lu, lw, w):
     """ℓ at a point with z ≥ 0 for the forward (fwd) or adjoint field at time t (module doc).
     If the fluid was at rest before t_rest, the characteristic starts at x + V(t − t_rest)e."""
-    p, pt, sdp, q, dq, val, gr, gz, gt, trig, cv, cg, cp, wk, wsh = w[:15]
+    p, pt, sdp, q, dq, val, gr, gz, gt, trig, cv, cg, cp, wk, wsh = w
     sv, sg, sp = (0, 1, 4) if fwd else (2, 3, 5)
     lx = ly = lz = 0.0
     s1 = 0.0
     if z < zlift:
         s1 = min((zlift - z) / ez, max(0.0, vconv * (t - t_rest)))
         lx, ly, lz = _segment(x, y, z, s1, t, sp, ex, ez, vconv, vmode, hist_t, hist, head, count, nb,
-                              mmax, khat, imh, glt, glw, lu, lw, w, False, fast)
-    if fast:
-        memo, mact_s, qtab, lq, cst, col = w[15], w[16], w[18], w[19], w[20], w[21]
-        _coef_at_memo(hist_t, hist, head, count, t - s1 / vconv, sv, wsh, cv, memo[0])
-        _coef_at_memo(hist_t, hist, head, count, t - s1 / vconv, sg, wsh, cg, memo[1])
-        a, b, c = _series_fast(x + s1 * ex, y, z + s1 * ez, cv, cg, True, mact_s, nb, mmax, cst,
-                               qtab, col, lq)
-        return lx + a, ly + b, lz + c
+                              mmax, khat, imh, glt, glw, lu, lw, w, False)
     _coef_at(hist_t, hist, head, count, t - s1 / vconv, sv, wsh, cv)
     _coef_at(hist_t, hist, head, count, t - s1 / vconv, sg, wsh, cg)
     cpsi, spsi = _basis(x + s1 * ex, y, z + s1 * ez, nb, mmax, khat, imh, glt, glw,
@@ -329,31 +204,23 @@ def _lifted(x, y, z, t, t_rest, fwd, ex, ez, zlift, vconv, vmode, hist_t, hist, 
 
 @njit(cache=True, nogil=True)
 def field_kernel(pts, chi, vconv, vmode, t, t_rest, zlift, below, hist_t, hist, head, count, nb, mmax,
-                 khat, imh, glt, glw, lu, lw, wsh, out, qtab=None, cst=None, fast=False):
-    """ℓ at points pts[i, xyz] (W frame, /R) into out[i, xyz] (Peters' sign, /ΩR).
+                 khat, imh, glt, glw, lu, lw, wsh, out):
+    """ℓ at points pts[i, xyz] (W frame, /R) into out[i, xyz] (Peters' sign, /ΩR), the exact
+    reference evaluation (_basis, _contract, _coef_avg; :func:`field_kernel_batch` is the fast one).
     hist[time, set, group, m, k] coefficient snapshots at times hist_t (ring buffer from head,
     count entries); nb = highest basis index k; vconv = convection speed V_T (/ΩR), vmode = mass
     flow of the other pressure modes; t_rest: the
     fluid was at rest before it (−inf: the oldest snapshot stands for all earlier times);
     below = 0: Fei's adjoint formula; 1: the characteristic (the disk-plane value at the foot of
     the free-stream line, delayed, plus the delayed pressure integral below the plane);
-    wsh[m]: fixed-frame frequency of harmonic m, in which frame hist holds it (model.py).
-    fast: the fused series with the tabulated Q̄ (qtab = special.qbar_top_table(nb, mmax),
-    cst = fast_constants(nb, mmax, khat)),
-    harmonics that are zero in the whole history skipped, delayed coefficients memoised;
-    otherwise the exact reference evaluation (_basis, _contract, _coef_avg)."""
+    wsh[m]: fixed-frame frequency of harmonic m, in which frame hist holds it (model.py)."""
     ex = -math.sin(chi)
     ez = math.cos(chi)
     shp = (mmax + 2, nb + 2)
     w = (np.zeros(shp), np.zeros(shp), np.zeros(shp), np.zeros(shp), np.zeros(shp),
          np.zeros(shp), np.zeros(shp), np.zeros(shp), np.zeros(shp), np.zeros((2, mmax + 1)),
          np.zeros(hist.shape[2:]), np.zeros(hist.shape[2:]), np.zeros(hist.shape[2:]),
-         np.zeros((4, 64)), wsh, np.full((3, 3), np.nan), np.ones(mmax + 1, np.int64),
-         np.ones(mmax + 1, np.int64), qtab if fast else np.zeros((1, 1, 1)), np.zeros(QTOP_POINTS),
-         cst if fast else np.zeros((1, 1, 1)), np.zeros((8, nb + 3)))
-    if fast:
-        _active_m(hist, count, 0, 4, w[16])
-        _active_m(hist, count, 4, 8, w[17])
+         np.zeros((4, 64)), wsh)
     for i in range(pts.shape[0]):
         x, y, z = pts[i, 0], pts[i, 1], pts[i, 2]
         if not (math.isfinite(x) and math.isfinite(y) and math.isfinite(z)):
@@ -361,7 +228,7 @@ def field_kernel(pts, chi, vconv, vmode, t, t_rest, zlift, below, hist_t, hist, 
             continue
         if z >= 0.0:
             a, b, c = _lifted(x, y, z, t, t_rest, True, ex, ez, zlift, vconv, vmode, hist_t, hist, head, count,
-                              nb, mmax, khat, imh, glt, glw, lu, lw, w, fast)
+                              nb, mmax, khat, imh, glt, glw, lu, lw, w)
         else:
             s0 = -z / ez
             sa = vconv * (t - t_rest)
@@ -369,36 +236,275 @@ def field_kernel(pts, chi, vconv, vmode, t, t_rest, zlift, below, hist_t, hist, 
                 x0 = x + s0 * ex
                 a, b, c = _lifted(x0, y, 0.0, t - s0 / vconv, t_rest, True, ex, ez, zlift, vconv,
                                   vmode, hist_t, hist, head, count, nb, mmax, khat, imh, glt, glw,
-                                  lu, lw, w, fast)
+                                  lu, lw, w)
                 # near part (last 2R, nodes crowded at the plane) and far part, separately
                 sf = max(0.0, s0 - 2.0)
                 a2, b2, c2 = _segment(x + sf * ex, y, z + sf * ez, s0 - sf, t - sf / vconv, 4, ex,
                                       ez, vconv, vmode, hist_t, hist, head, count, nb, mmax, khat,
-                                      imh, glt, glw, lu, lw, w, True, fast)
+                                      imh, glt, glw, lu, lw, w, True)
                 a, b, c = a + a2, b + b2, c + c2
                 if sf > 0.0:
                     a2, b2, c2 = _segment(x, y, z, sf, t, 4, ex, ez, vconv, vmode, hist_t, hist,
                                           head, count, nb, mmax, khat, imh, glt, glw, lu, lw,
-                                          w, True, fast)
+                                          w, True)
                     a, b, c = a + a2, b + b2, c + c2
             elif sa < s0:
                 # the fluid at x was still below the plane at t_rest (the wake front has not
                 # reached it): only the pressure it met on x → x + sa e, integrated directly
                 a, b, c = _segment(x, y, z, sa, t, 4, ex, ez, vconv, vmode, hist_t, hist, head, count,
-                                   nb, mmax, khat, imh, glt, glw, lu, lw, w, False, fast)
+                                   nb, mmax, khat, imh, glt, glw, lu, lw, w, False)
             else:
                 a3, b3, c3 = _lifted(-x, -y, -z, t, t_rest, False, ex, ez, zlift, vconv, vmode, hist_t,
-                                     hist, head, count, nb, mmax, khat, imh, glt, glw, lu, lw, w, fast)
+                                     hist, head, count, nb, mmax, khat, imh, glt, glw, lu, lw, w)
                 x0 = x + s0 * ex
                 td = t - s0 / vconv
                 a, b, c = _lifted(x0, y, 0.0, td, t_rest, True, ex, ez, zlift, vconv, vmode, hist_t, hist,
-                                  head, count, nb, mmax, khat, imh, glt, glw, lu, lw, w, fast)
+                                  head, count, nb, mmax, khat, imh, glt, glw, lu, lw, w)
                 a2, b2, c2 = _lifted(-x0, -y, 0.0, td, t_rest, False, ex, ez, zlift, vconv, vmode, hist_t,
-                                     hist, head, count, nb, mmax, khat, imh, glt, glw, lu, lw, w, fast)
+                                     hist, head, count, nb, mmax, khat, imh, glt, glw, lu, lw, w)
                 a, b, c = a + a2 - a3, b + b2 - b3, c + c2 - c3
         out[i, 0] = a
         out[i, 1] = b
         out[i, 2] = c
+
+
+# ---- the fast evaluation: the same quadrature, nodes and delays as field_kernel, every series
+# evaluation queued and evaluated BATCH at a time (field_batch.series_batch, SIMD across points).
+# A queue (xs, ys, zs, e, c, ver, ever, tver, slot, wt, n): points xs[p] …; their coefficient
+# sets e[set, p, g, m, k] with version numbers ver[set, p] (a set is renumbered each time it is
+# read anew from the history; e[set, p] holds version ever[set, p]); c[set, g, m, k, p]: the same
+# transposed for series_batch, holding versions tver[set, p] (transposed only when some lane's
+# version changed: once per kernel call for points that all read the same delayed set); the
+# entry slot[p] its weighted result goes to, the weights wt[xyz, p], n[0] queued points.
+# Queue 0 holds the lift nodes (pressure set 0: ℓ = −∇Φ_p), queue 1 the lifted series (set 0:
+# the gradient coefficients, set 1: the values, ℓ = ∇Σ cΨ, ℓ_z = Σ aΦ). The per-point work is
+# written out in field_kernel_batch itself: a call that passes arrays costs atomic reference
+# counts, which dominated the per-point evaluation before.
+
+ENTRIES_PER_POINT = 40       # at most 3 lifted series and 36 lift nodes per point (fei: 3 × 13)
+TASKS_PER_POINT = 6          # lift segments and lifted series of one point (fei: 3 + 3)
+
+
+@njit(cache=True)
+def _queue(nb, mmax):
+    """An empty queue for basis index k ≤ nb, harmonics m ≤ mmax (layout above)."""
+    return (np.zeros(BATCH), np.zeros(BATCH), np.zeros(BATCH),
+            np.zeros((2, BATCH, 2, mmax + 1, nb + 1)), np.zeros((2, 2, mmax + 1, nb + 1, BATCH)),
+            np.zeros((2, BATCH), np.int64), np.zeros((2, BATCH), np.int64),
+            np.zeros((2, BATCH), np.int64), np.zeros(BATCH, np.int64), np.zeros((3, BATCH)),
+            np.zeros(1, np.int64))
+
+
+@njit(cache=True)
+def _flush(qu, nsets, mact, nb, mmax, cst, qtab, scr, res):
+    """Evaluate the n[0] queued points (the rest of the batch padded with a point on the axis
+    at z = 2, results discarded) into res[slot[p]] = wt[:, p] ℓ_p, and empty the queue.
+    nsets = 1: ℓ_z = ∂_z Σ cΦ (lift nodes), 2: ℓ_z = Σ aΦ (lifted series)."""
+    xs, ys, zs, e, c, ver, ever, tver, slot, wt, cnt = qu
+    sc, col, lq, iq, rb = scr
+    n = cnt[0]
+    if n == 0:
+        return
+    for p in range(n, BATCH):
+        xs[p] = 0.0
+        ys[p] = 0.0
+        zs[p] = 2.0
+        for si in range(2):
+            ver[si, p] = tver[si, p]
+    for si in range(nsets):
+        moved = False
+        for p in range(BATCH):
+            moved |= ver[si, p] != tver[si, p]
+        if moved:      # c[si, g, m, k, p] = e[si, p, g, m, k] (the entries series_batch reads)
+            for m in range(mmax + 1):
+                if mact[m] == 0:
+                    continue
+                for g in range(2):
+                    for k in range(m, nb + 1):
+                        for p in range(BATCH):
+                            c[si, g, m, k, p] = e[si, p, g, m, k]
+            for p in range(BATCH):
+                tver[si, p] = ver[si, p]
+    series_batch(xs, ys, zs, c[nsets - 1], c[0], nsets == 2, mact, nb, mmax, cst, qtab, rb, sc,
+                 col, lq, iq)
+    for p in range(n):
+        j = slot[p]
+        res[j, 0] = wt[0, p] * rb[0, p]
+        res[j, 1] = wt[1, p] * rb[1, p]
+        res[j, 2] = wt[2, p] * rb[2, p]
+    cnt[0] = 0
+
+
+@njit(cache=True)
+def _task(tasks, j, kind, x, y, z, t, s1, sset, reverse, fac):
+    """tasks[j] = (kind, x, y, z, t, s1, sset, reverse, fac) (field_kernel_batch)."""
+    tasks[j, 0] = kind
+    tasks[j, 1] = x
+    tasks[j, 2] = y
+    tasks[j, 3] = z
+    tasks[j, 4] = t
+    tasks[j, 5] = s1
+    tasks[j, 6] = sset
+    tasks[j, 7] = reverse
+    tasks[j, 8] = fac
+
+
+@njit(cache=True, nogil=True)
+def field_kernel_batch(pts, chi, vconv, vmode, t, t_rest, zlift, below, hist_t, hist, head, count,
+                       nb, mmax, lu, lw, wsh, qtab, cst, out):
+    """:func:`field_kernel` (same arguments, same quadrature, nodes and delays) with the series
+    evaluated BATCH points at a time by field_batch.series_batch (tabulated top Q̄, qtab =
+    special.qbar_top_table(nb, mmax); cst = fast_constants(nb, mmax, khat)), harmonics that are
+    zero in the whole history skipped, delayed coefficients read once for consecutive entries
+    that share them (history._coef_avg_fast memo; the lifted series' sets by (delay, field)).
+    Per point, field_kernel's terms become tasks[j] = (kind, x, y, z, t, s₁, set, reverse, fac):
+    kind 0 a lift segment (_segment: its nodes are queued), kind 1 a lifted series (_lifted after
+    its segment), each with weight fac = ±1. Their entries res[e, xyz] are summed into
+    out[owner[e]] in the order they were made (blocks of points of at most BATCH ·
+    ENTRIES_PER_POINT / 4 entries), so every point's sum is the same whatever the other points
+    and however they are split across calls."""
+    ex = -math.sin(chi)
+    ez = math.cos(chi)
+    mact_s = np.ones(mmax + 1, np.int64)
+    mact_p = np.ones(mmax + 1, np.int64)
+    _active_m(hist, count, 0, 4, mact_s)
+    _active_m(hist, count, 4, 8, mact_p)
+    cap = BATCH * ENTRIES_PER_POINT // 4
+    res = np.zeros((cap, 3))
+    owner = np.zeros(cap, np.int64)
+    ne = 0
+    cshape = hist.shape[2:]
+    cv = np.zeros(cshape)
+    cg = np.zeros(cshape)
+    cp = np.zeros(cshape)
+    memo_p = np.full(3, np.nan)
+    key_t, key_f = np.nan, -1          # (delay, forward) of the sets now in cv, cg
+    vers = np.zeros(2, np.int64)       # versions of cp (0) and of cv, cg (1)
+    sc, col, lq, iq = batch_scratch(nb)
+    scr = (sc, col, lq, iq, np.zeros((3, BATCH)))
+    q0 = _queue(nb, mmax)
+    q1 = _queue(nb, mmax)
+    xs0, ys0, zs0, e0, _, ver0, ever0, _, slot0, wt0, cnt0 = q0
+    xs1, ys1, zs1, e1, _, ver1, ever1, _, slot1, wt1, cnt1 = q1
+    tasks = np.zeros((TASKS_PER_POINT, 9))
+    for i in range(pts.shape[0]):
+        out[i, 0] = out[i, 1] = out[i, 2] = 0.0
+        x, y, z = pts[i, 0], pts[i, 1], pts[i, 2]
+        if not (math.isfinite(x) and math.isfinite(y) and math.isfinite(z)):
+            continue     # at infinity: 0 (NaN is rejected upstream)
+        # field_kernel's terms as lifted series (kind 1: x, y, z, t, forward, fac) and segments
+        nt = 0
+        if z >= 0.0:
+            _task(tasks, 0, 1, x, y, z, t, 0.0, 1, 0, 1.0)
+            nt = 1
+        else:
+            s0 = -z / ez
+            sa = vconv * (t - t_rest)
+            if below == 1 and sa >= s0:
+                sf = max(0.0, s0 - 2.0)
+                _task(tasks, 0, 1, x + s0 * ex, y, 0.0, t - s0 / vconv, 0.0, 1, 0, 1.0)
+                _task(tasks, 1, 0, x + sf * ex, y, z + sf * ez, t - sf / vconv, s0 - sf, 4, 1, 1.0)
+                _task(tasks, 2, 0, x, y, z, t, sf, 4, 1, 1.0)
+                nt = 3 if sf > 0.0 else 2
+            elif sa < s0:
+                _task(tasks, 0, 0, x, y, z, t, sa, 4, 0, 1.0)
+                nt = 1
+            else:
+                x0 = x + s0 * ex
+                td = t - s0 / vconv
+                _task(tasks, 0, 1, -x, -y, -z, t, 0.0, 0, 0, -1.0)
+                _task(tasks, 1, 1, x0, y, 0.0, td, 0.0, 1, 0, 1.0)
+                _task(tasks, 2, 1, -x0, -y, 0.0, td, 0.0, 0, 0, 1.0)
+                nt = 3
+        # a lifted series below z_lift is its segment (from the point) and the series at its end
+        j = 0
+        while j < nt:
+            if tasks[j, 0] == 1 and tasks[j, 3] < zlift:
+                tz, tt = tasks[j, 3], tasks[j, 4]
+                s1 = min((zlift - tz) / ez, max(0.0, vconv * (tt - t_rest)))
+                for jj in range(nt, j, -1):
+                    tasks[jj, :] = tasks[jj - 1, :]
+                tasks[j, 0], tasks[j, 5], tasks[j, 6], tasks[j, 7] = 0, s1, 4 if tasks[j, 6] == 1 else 5, 0
+                tasks[j + 1, 1] += s1 * ex
+                tasks[j + 1, 3] = tz + s1 * ez
+                tasks[j + 1, 4] = tt - s1 / vconv
+                nt += 1
+                j += 1
+            j += 1
+        for j in range(nt):
+            tx, ty, tz, tt, s1 = tasks[j, 1], tasks[j, 2], tasks[j, 3], tasks[j, 4], tasks[j, 5]
+            fac = tasks[j, 8]
+            if tasks[j, 0] == 1:
+                # lifted series (_lifted): sets (0, 1) forward or (2, 3) adjoint at time tt
+                fwd = int(tasks[j, 6])
+                if not (tt == key_t and fwd == key_f):
+                    _coef_at(hist_t, hist, head, count, tt, 0 if fwd else 2, wsh, cv)
+                    _coef_at(hist_t, hist, head, count, tt, 1 if fwd else 3, wsh, cg)
+                    key_t, key_f = tt, fwd
+                    vers[1] += 1
+                p = cnt1[0]
+                xs1[p], ys1[p], zs1[p] = tx, ty, tz
+                if ever1[0, p] != vers[1]:
+                    for g in range(2):
+                        for m in range(mmax + 1):
+                            for k in range(nb + 1):
+                                e1[0, p, g, m, k] = cg[g, m, k]
+                                e1[1, p, g, m, k] = cv[g, m, k]
+                    ever1[0, p] = ever1[1, p] = vers[1]
+                ver1[0, p] = ver1[1, p] = vers[1]
+                slot1[p] = ne
+                wt1[0, p] = wt1[1, p] = wt1[2, p] = fac
+                owner[ne] = i
+                ne += 1
+                cnt1[0] = p + 1
+                if p + 1 == BATCH:
+                    _flush(q1, 2, mact_s, nb, mmax, cst, qtab, scr, res)
+                continue
+            # lift segment (_segment): pressure set sp, nodes s = s₁u² (reverse: s₁(1 − u²))
+            sp = int(tasks[j, 6])
+            reverse = tasks[j, 7] == 1
+            nodes, weights = _lift_nodes(tx, ty, tz, s1, ex, ez, lu, lw, reverse)
+            ub = 0.0
+            for g in range(nodes.shape[0]):
+                s = s1 * nodes[g] * nodes[g]
+                s_lo = s1 * ub * ub
+                ub += weights[g]
+                s_hi = s1 * ub * ub
+                if reverse:
+                    s, s_lo, s_hi = s1 - s, s1 - s_hi, s1 - s_lo
+                zs = tz + s * ez
+                ta, tb = tt - s_hi / vconv, tt - s_lo / vconv
+                if not (ta == memo_p[0] and tb == memo_p[1] and sp == memo_p[2]):
+                    _coef_avg_fast(hist_t, hist, head, count, ta, tb, sp, wsh, vconv, vmode, cp,
+                                   memo_p)
+                    vers[0] += 1
+                f = -fac * (2.0 * s1 * nodes[g] * weights[g])
+                p = cnt0[0]
+                xs0[p], ys0[p], zs0[p] = tx + s * ex, ty, abs(zs)
+                if ever0[0, p] != vers[0]:
+                    for gg in range(2):
+                        for m in range(mmax + 1):
+                            for k in range(nb + 1):
+                                e0[0, p, gg, m, k] = cp[gg, m, k]
+                    ever0[0, p] = vers[0]
+                ver0[0, p] = vers[0]
+                slot0[p] = ne
+                wt0[0, p] = wt0[1, p] = -f if zs < 0.0 else f
+                wt0[2, p] = f
+                owner[ne] = i
+                ne += 1
+                cnt0[0] = p + 1
+                if p + 1 == BATCH:
+                    _flush(q0, 1, mact_p, nb, mmax, cst, qtab, scr, res)
+        if ne + ENTRIES_PER_POINT > cap or i == pts.shape[0] - 1:
+            _flush(q0, 1, mact_p, nb, mmax, cst, qtab, scr, res)
+            _flush(q1, 2, mact_s, nb, mmax, cst, qtab, scr, res)
+            for e in range(ne):
+                k = owner[e]
+                out[k, 0] += res[e, 0]
+                out[k, 1] += res[e, 1]
+                out[k, 2] += res[e, 2]
+            ne = 0
 
 
 def field_lambda(model, pts_w: np.ndarray, zlift: float = 1.0,
@@ -406,8 +512,9 @@ def field_lambda(model, pts_w: np.ndarray, zlift: float = 1.0,
                  exact: bool = False) -> np.ndarray:
     """ℓ (Peters' sign, /ΩR) of ``model`` (a FiniteStateInflow) at points pts_w[i, xyz]
     (W frame, /R). NaN points raise; points at infinity give 0. exact=True: the reference
-    evaluation (Q̄ by Miller's recursion at every node) instead of the fast one (tabulated top
-    Q̄, same quadrature and delays; agrees to ~1e-10 of the disk-centre inflow)."""
+    evaluation (field_kernel: Q̄ by Miller's recursion at every node) instead of the fast one
+    (field_kernel_batch: tabulated top Q̄, series batched over points, same quadrature and delays;
+    agrees to ~1e-10 of the disk-centre inflow)."""
     pts = np.ascontiguousarray(np.asarray(pts_w, float).reshape(-1, 3))
     if np.isnan(pts).any():
         bad = int(np.nonzero(np.isnan(pts).any(axis=1))[0][0])
@@ -426,16 +533,19 @@ def field_lambda(model, pts_w: np.ndarray, zlift: float = 1.0,
         raise ValueError("below = 'fei' reads the adjoint coefficient sets, which this model does "
                          "not form (adjoint_sets = False: its component has below = "
                          "'characteristic')")
-    args = (model.chi, vt, vm, model.t, model.t_rest, zlift, 0 if below == "fei" else 1,
-            model.hist_t, model.hist, model.hist_head, model.hist_count, nb, model.mmax, kh, imh,
-            GL_T, GL_W, lu, lw, np.asarray(model.wshift, float))
-    tail = (None if exact else qbar_top_table(nb, model.mmax),
-            None if exact else fast_constants(nb, model.mmax, kh), not exact)
+    head = (model.chi, vt, vm, model.t, model.t_rest, zlift, 0 if below == "fei" else 1,
+            model.hist_t, model.hist, model.hist_head, model.hist_count, nb, model.mmax)
+    wsh = np.asarray(model.wshift, float)
+    if exact:
+        kernel, args = field_kernel, (*head, kh, imh, GL_T, GL_W, lu, lw, wsh)
+    else:
+        kernel = field_kernel_batch
+        args = (*head, lu, lw, wsh, qbar_top_table(nb, model.mmax), fast_constants(nb, model.mmax, kh))
     chunks = _chunks(len(pts))
     if len(chunks) == 1:
-        field_kernel(pts, *args, out, *tail)
+        kernel(pts, *args, out)
     else:     # every point is independent: the same numbers for any split (numba threads)
-        list(_pool().map(lambda c: field_kernel(pts[c], *args, out[c], *tail), chunks))
+        list(_pool().map(lambda c: kernel(pts[c], *args, out[c]), chunks))
     return out
 
 
