@@ -27,12 +27,13 @@ Each term is evaluated (lifted) above the plane; delayed coefficients come from 
 from __future__ import annotations
 
 import math
+import threading
 
 import numba
 import numpy as np
 from numba import njit
 
-from .field_batch import BATCH, EDGE_EPS, batch_scratch, series_batch
+from .field_batch import BATCH, EDGE_EPS, LANES, batch_scratch, series_batch
 from .history import _active_m, _coef_at, _coef_avg, _coef_avg_fast
 from .special import (GL_T, GL_W, PB_A, PB_AINV, PB_KD, QTOP_POINTS, ellipsoidal, pbar_table,
                       qbar_table, qbar_top_table)
@@ -286,18 +287,33 @@ TASKS_PER_POINT = 6          # lift segments and lifted series of one point (fei
 
 
 @njit(cache=True)
-def _queue(nb, mmax):
-    """An empty queue for basis index k ≤ nb, harmonics m ≤ mmax (layout above)."""
+def _queue(nsets, nb, mmax):
+    """An empty queue of nsets coefficient sets for basis index k ≤ nb, harmonics m ≤ mmax
+    (layout above). The coefficients of lanes not yet queued are left unset: series_batch keeps
+    its lanes apart, and the results of padding lanes are discarded."""
     return (np.zeros(BATCH), np.zeros(BATCH), np.zeros(BATCH),
-            np.zeros((2, BATCH, 2, mmax + 1, nb + 1)), np.zeros((2, 2, mmax + 1, nb + 1, BATCH)),
+            np.empty((nsets, BATCH, 2, mmax + 1, nb + 1)),
+            np.empty((nsets, 2, mmax + 1, nb + 1, BATCH)),
             np.zeros((2, BATCH), np.int64), np.zeros((2, BATCH), np.int64),
             np.zeros((2, BATCH), np.int64), np.zeros(BATCH, np.int64), np.zeros((3, BATCH)),
             np.zeros(1, np.int64))
 
 
 @njit(cache=True)
+def kernel_work(nb, mmax):
+    """Work arrays of :func:`field_kernel_batch` for basis index k ≤ nb, harmonics m ≤ mmax:
+    (queue 0, queue 1, series_batch scratch and result, res, owner, tasks, cv, cg, cp, memo_p)."""
+    sc, col, lq, iq = batch_scratch(nb)
+    cap = BATCH * ENTRIES_PER_POINT // 4
+    c = (2, mmax + 1, nb + 1)
+    return (_queue(1, nb, mmax), _queue(2, nb, mmax), (sc, col, lq, iq, np.zeros((3, BATCH))),
+            np.zeros((cap, 3)), np.zeros(cap, np.int64), np.zeros((TASKS_PER_POINT, 9)),
+            np.zeros(c), np.zeros(c), np.zeros(c), np.full(3, np.nan))
+
+
+@njit(cache=True)
 def _flush(qu, nsets, mact, nb, mmax, cst, qtab, scr, res):
-    """Evaluate the n[0] queued points (the rest of the batch padded with a point on the axis
+    """Evaluate the n[0] queued points (padded to a multiple of LANES with a point on the axis
     at z = 2, results discarded) into res[slot[p]] = wt[:, p] ℓ_p, and empty the queue.
     nsets = 1: ℓ_z = ∂_z Σ cΦ (lift nodes), 2: ℓ_z = Σ aΦ (lifted series)."""
     xs, ys, zs, e, c, ver, ever, tver, slot, wt, cnt = qu
@@ -305,15 +321,16 @@ def _flush(qu, nsets, mact, nb, mmax, cst, qtab, scr, res):
     n = cnt[0]
     if n == 0:
         return
-    for p in range(n, BATCH):
+    nl = min(BATCH, -(-n // LANES) * LANES)
+    for p in range(n, nl):
         xs[p] = 0.0
         ys[p] = 0.0
         zs[p] = 2.0
-        for si in range(2):
+        for si in range(nsets):
             ver[si, p] = tver[si, p]
     for si in range(nsets):
         moved = False
-        for p in range(BATCH):
+        for p in range(nl):
             moved |= ver[si, p] != tver[si, p]
         if moved:      # c[si, g, m, k, p] = e[si, p, g, m, k] (the entries series_batch reads)
             for m in range(mmax + 1):
@@ -321,11 +338,11 @@ def _flush(qu, nsets, mact, nb, mmax, cst, qtab, scr, res):
                     continue
                 for g in range(2):
                     for k in range(m, nb + 1):
-                        for p in range(BATCH):
+                        for p in range(nl):
                             c[si, g, m, k, p] = e[si, p, g, m, k]
-            for p in range(BATCH):
+            for p in range(nl):
                 tver[si, p] = ver[si, p]
-    series_batch(xs, ys, zs, c[nsets - 1], c[0], nsets == 2, mact, nb, mmax, cst, qtab, rb, sc,
+    series_batch(nl, xs, ys, zs, c[nsets - 1], c[0], nsets == 2, mact, nb, mmax, cst, qtab, rb, sc,
                  col, lq, iq)
     for p in range(n):
         j = slot[p]
@@ -351,7 +368,7 @@ def _task(tasks, j, kind, x, y, z, t, s1, sset, reverse, fac):
 
 @njit(cache=True, nogil=True)
 def field_kernel_batch(pts, chi, vconv, vmode, t, t_rest, zlift, below, hist_t, hist, head, count,
-                       nb, mmax, lu, lw, wsh, qtab, cst, out):
+                       nb, mmax, lu, lw, wsh, qtab, cst, work, out):
     """:func:`field_kernel` (same arguments, same quadrature, nodes and delays) with the series
     evaluated BATCH points at a time by field_batch.series_batch (tabulated top Q̄, qtab =
     special.qbar_top_table(nb, mmax); cst = fast_constants(nb, mmax, khat)), harmonics that are
@@ -362,31 +379,27 @@ def field_kernel_batch(pts, chi, vconv, vmode, t, t_rest, zlift, below, hist_t, 
     its segment), each with weight fac = ±1. Their entries res[e, xyz] are summed into
     out[owner[e]] in the order they were made (blocks of points of at most BATCH ·
     ENTRIES_PER_POINT / 4 entries), so every point's sum is the same whatever the other points
-    and however they are split across calls."""
+    and however they are split across calls. work = :func:`kernel_work` (nb, mmax), reused from
+    call to call (its state is reset here; one kernel at a time per work)."""
     ex = -math.sin(chi)
     ez = math.cos(chi)
     mact_s = np.ones(mmax + 1, np.int64)
     mact_p = np.ones(mmax + 1, np.int64)
     _active_m(hist, count, 0, 4, mact_s)
     _active_m(hist, count, 4, 8, mact_p)
-    cap = BATCH * ENTRIES_PER_POINT // 4
-    res = np.zeros((cap, 3))
-    owner = np.zeros(cap, np.int64)
+    q0, q1, scr, res, owner, tasks, cv, cg, cp, memo_p = work
+    cap = res.shape[0]
     ne = 0
-    cshape = hist.shape[2:]
-    cv = np.zeros(cshape)
-    cg = np.zeros(cshape)
-    cp = np.zeros(cshape)
-    memo_p = np.full(3, np.nan)
+    memo_p[:] = np.nan
     key_t, key_f = np.nan, -1          # (delay, forward) of the sets now in cv, cg
-    vers = np.zeros(2, np.int64)       # versions of cp (0) and of cv, cg (1)
-    sc, col, lq, iq = batch_scratch(nb)
-    scr = (sc, col, lq, iq, np.zeros((3, BATCH)))
-    q0 = _queue(nb, mmax)
-    q1 = _queue(nb, mmax)
+    vers = np.zeros(2, np.int64)       # versions of cp (0) and of cv, cg (1), from 1 on
+    for qu in (q0, q1):
+        qu[5][:] = -1                  # ver, ever, tver: nothing queued, copied, transposed
+        qu[6][:] = -1
+        qu[7][:] = -1
+        qu[10][0] = 0
     xs0, ys0, zs0, e0, _, ver0, ever0, _, slot0, wt0, cnt0 = q0
     xs1, ys1, zs1, e1, _, ver1, ever1, _, slot1, wt1, cnt1 = q1
-    tasks = np.zeros((TASKS_PER_POINT, 9))
     for i in range(pts.shape[0]):
         out[i, 0] = out[i, 1] = out[i, 2] = 0.0
         x, y, z = pts[i, 0], pts[i, 1], pts[i, 2]
@@ -539,14 +552,28 @@ def field_lambda(model, pts_w: np.ndarray, zlift: float = 1.0,
     if exact:
         kernel, args = field_kernel, (*head, kh, imh, GL_T, GL_W, lu, lw, wsh)
     else:
-        kernel = field_kernel_batch
         args = (*head, lu, lw, wsh, qbar_top_table(nb, model.mmax), fast_constants(nb, model.mmax, kh))
+
+        def kernel(p, *a):
+            field_kernel_batch(p, *a[:-1], _thread_work(nb, model.mmax), a[-1])
     chunks = _chunks(len(pts))
     if len(chunks) == 1:
         kernel(pts, *args, out)
     else:     # every point is independent: the same numbers for any split (numba threads)
         list(_pool().map(lambda c: kernel(pts[c], *args, out[c]), chunks))
     return out
+
+
+_WORK = threading.local()
+
+
+def _thread_work(nb: int, mmax: int):
+    """This thread's :func:`kernel_work` (nb, mmax), kept from call to call (allocating and
+    touching its ~0.6 MB anew cost more than the evaluation of a few points)."""
+    cache = _WORK.__dict__.setdefault("by_size", {})
+    if (nb, mmax) not in cache:
+        cache[(nb, mmax)] = kernel_work(nb, mmax)
+    return cache[(nb, mmax)]
 
 
 PARALLEL_MIN_POINTS = 64     # below this a second thread costs more than it saves

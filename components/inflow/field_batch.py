@@ -17,7 +17,8 @@ from numba import njit
 
 from .special import QTOP_POINTS, ellipsoidal
 
-BATCH = 32        # points per batch call (a multiple of the SIMD width; padded at the end)
+BATCH = 64        # points per batch call at most
+LANES = 8         # a batch is padded to a multiple of this (the SIMD width of the loops' bodies)
 EDGE_EPS = 1e-7   # points closer than this (in ν and η) to the rim are evaluated at ν = η = EDGE_EPS
 
 
@@ -29,9 +30,10 @@ def batch_scratch(nb):
 
 
 @njit(cache=True)
-def series_batch(xs, ys, zs, cval, cgrad, use_val, mact, nb, mmax, cst, qtab, out, sc, col, lq, iq):
-    """ℓ at BATCH points (x, y, z ≥ 0) into out[xyz, p]: in-plane from cgrad[g, m, k, p], ℓ_z =
-    Σ a Φ from cval if use_val, else ∂_z Σ c Φ (cval unused). Harmonics with mact[m] = 0 are
+def series_batch(nl, xs, ys, zs, cval, cgrad, use_val, mact, nb, mmax, cst, qtab, out, sc, col, lq,
+                 iq):
+    """ℓ at the first nl ≤ BATCH points (x, y, z ≥ 0) into out[xyz, p]: in-plane from
+    cgrad[g, m, k, p], ℓ_z = Σ a Φ from cval if use_val, else ∂_z Σ c Φ (cval unused). Harmonics with mact[m] = 0 are
     skipped (zero coefficients in every lane). cst = field.fast_constants, qtab =
     special.qbar_top_table; scratch from :func:`batch_scratch`.
     Per harmonic m: P̄ by the recurrences of special.pbar_table (P̄ = s·P̄/s for m ≥ 1), Q̄ from
@@ -49,7 +51,7 @@ def series_batch(xs, ys, zs, cval, cgrad, use_val, mact, nb, mmax, cst, qtab, ou
     ntop = nb + 1
     npan = qtab.shape[0] - 1
     npt = lq.shape[0]
-    for p in range(BATCH):      # per-point set-up (not vectorised: branches, atan, pow)
+    for p in range(nl):      # per-point set-up (not vectorised: branches, atan, pow)
         x, y, z = xs[p], ys[p], zs[p]
         nup, etap, _ = ellipsoidal(x, y, z)
         if nup < EDGE_EPS and etap < EDGE_EPS:
@@ -87,15 +89,17 @@ def series_batch(xs, ys, zs, cval, cgrad, use_val, mact, nb, mmax, cst, qtab, ou
         lz[p] = 0.0
     for m in range(mmax + 1):
         if m > 0:
-            for p in range(BATCH):
+            for p in range(nl):
                 cc, ss = cm[p], sm[p]
                 cm[p] = cc * cpsi[p] - ss * spsi[p]
                 sm[p] = ss * cpsi[p] + cc * spsi[p]
             if m == 1:
-                dg[:] = math.sqrt(1.5)
+                r15 = math.sqrt(1.5)
+                for p in range(nl):
+                    dg[p] = r15
             else:
                 f = cst[5, m, 0]
-                for p in range(BATCH):
+                for p in range(nl):
                     dg[p] = dg[p] * f * s[p]
         if mact[m] == 0:
             continue
@@ -105,7 +109,7 @@ def series_batch(xs, ys, zs, cval, cgrad, use_val, mact, nb, mmax, cst, qtab, ou
             r3 = math.sqrt(3.0)
             r5 = math.sqrt(5.0)
             r15 = math.sqrt(1.5)
-            for p in range(BATCH):
+            for p in range(nl):
                 pp[0, p] = 1.0
                 pp[1, p] = r3 * nu[p]
                 pt[1, p] = r15
@@ -113,41 +117,41 @@ def series_batch(xs, ys, zs, cval, cgrad, use_val, mact, nb, mmax, cst, qtab, ou
                 sdp[0, p] = 0.0
             for n in range(2, nb + 1):
                 fa, fb = cst[0, 0, n], cst[1, 0, n]
-                for p in range(BATCH):
+                for p in range(nl):
                     pp[n, p] = fa * (nu[p] * pp[n - 1, p] - pp[n - 2, p] * fb)
             for n in range(3, nb + 1):
                 fa, fb = cst[0, 1, n], cst[1, 1, n]
-                for p in range(BATCH):
+                for p in range(nl):
                     pt[n, p] = fa * (nu[p] * pt[n - 1, p] - pt[n - 2, p] * fb)
             # s dP̄_n^0/dν = √(n(n+1)) P̄_n^1 = √(n(n+1)) s (P̄_n^1/s)
             for n in range(1, nb + 1):
                 f = cst[4, 0, n]
-                for p in range(BATCH):
+                for p in range(nl):
                     sdp[n, p] = f * s[p] * pt[n, p]
         else:
-            for p in range(BATCH):
+            for p in range(nl):
                 pt[m, p] = dg[p]
                 pp[m, p] = dg[p] * s[p]
             if m + 1 <= nb:
                 f = math.sqrt(2.0 * m + 3.0)
-                for p in range(BATCH):
+                for p in range(nl):
                     pt[m + 1, p] = f * nu[p] * dg[p]
                     pp[m + 1, p] = s[p] * pt[m + 1, p]
             for n in range(m + 2, nb + 1):
                 fa, fb = cst[0, m, n], cst[1, m, n]
-                for p in range(BATCH):
+                for p in range(nl):
                     pt[n, p] = fa * (nu[p] * pt[n - 1, p] - pt[n - 2, p] * fb)
                     pp[n, p] = s[p] * pt[n, p]
             fm = -float(m)
-            for p in range(BATCH):
+            for p in range(nl):
                 sdp[m, p] = fm * nu[p] * pt[m, p]
             for n in range(m + 1, nb + 1):
                 fn = -float(n)
                 f = cst[2, m, n]
-                for p in range(BATCH):
+                for p in range(nl):
                     sdp[n, p] = fn * nu[p] * pt[n, p] + f * pt[n - 1, p]
         # Q̄ columns: top pair from the table, then down (special.qbar_fast)
-        for p in range(BATCH):
+        for p in range(nl):
             ga = 0.0
             gb = 0.0
             i0 = iq[p]
@@ -158,15 +162,15 @@ def series_batch(xs, ys, zs, cval, cgrad, use_val, mact, nb, mmax, cst, qtab, ou
             q[ntop - 1, p] = gb * c1[p]
         for n in range(ntop - 1, m, -1):
             f = cst[3, m, n]
-            for p in range(BATCH):
+            for p in range(nl):
                 q[n - 1, p] = q[n + 1, p] + f * eta[p] * q[n, p]
         # k-sums
-        for p in range(BATCH):
+        for p in range(nl):
             a0[p] = a1[p] = b0[p] = b1[p] = t0[p] = t1[p] = w0[p] = w1[p] = 0.0
         for k in range(m, nb + 1):
             fk = k + 1.0
             f7 = cst[7, m, k]
-            for p in range(BATCH):
+            for p in range(nl):
                 qk = q[k, p]
                 dqk = -(fk * eta[p] * qk + q[k + 1, p] * f7) * iopq[p]
                 sq = sdp[k, p] * qk
@@ -176,18 +180,18 @@ def series_batch(xs, ys, zs, cval, cgrad, use_val, mact, nb, mmax, cst, qtab, ou
                 b0[p] += cgrad[0, m, k, p] * pd
                 b1[p] += cgrad[1, m, k, p] * pd
             if m > 0:
-                for p in range(BATCH):
+                for p in range(nl):
                     tq = pt[k, p] * q[k, p]
                     t0[p] += cgrad[0, m, k, p] * tq
                     t1[p] += cgrad[1, m, k, p] * tq
             if use_val:
-                for p in range(BATCH):
+                for p in range(nl):
                     pq = pp[k, p] * q[k, p]
                     w0[p] += cval[0, m, k, p] * pq
                     w1[p] += cval[1, m, k, p] * pq
         # chain rule
         fm = float(m)
-        for p in range(BATCH):
+        for p in range(nl):
             ga = a0[p] * cm[p] + a1[p] * sm[p]
             gb = b0[p] * cm[p] + b1[p] * sm[p]
             rad[p] += u[p] * (-nu[p] * ga + eta[p] * s[p] * gb) * inv[p]
@@ -196,9 +200,9 @@ def series_batch(xs, ys, zs, cval, cgrad, use_val, mact, nb, mmax, cst, qtab, ou
             else:
                 lz[p] += (eta[p] * s[p] * ga + nu[p] * u[p] * u[p] * gb) * inv[p]
         if m > 0:
-            for p in range(BATCH):
+            for p in range(nl):
                 tan[p] += fm * iu[p] * (t1[p] * cm[p] - t0[p] * sm[p])
-    for p in range(BATCH):
+    for p in range(nl):
         r, t = rad[p], tan[p]
         out[0, p] = cpsi[p] * r - spsi[p] * t
         out[1, p] = spsi[p] * r + cpsi[p] * t

@@ -1,14 +1,17 @@
-"""The fast off-disk field (tabulated top Q̄, fused basis and contraction, memoised delayed
-coefficients) against the exact reference evaluation (Miller's recursion for Q̄ at every node,
-field_lambda(exact=True)) with the same quadrature and delays: within 1e-6 of the disk-centre
-inflow at every point, above, near the plane, below, inside and outside the wake, in hover and
-at χ = 45°, for steady loads and for loads turning with three blades (time-marched)."""
+"""The fast off-disk field (tabulated top Q̄, series evaluated for a batch of points at once,
+memoised delayed coefficients) against the exact reference evaluation (Miller's recursion for Q̄
+at every node, field_lambda(exact=True)) with the same quadrature and delays: within 1e-6 of the
+disk-centre inflow at every point, above, near the plane, below, inside and outside the wake, in
+hover and at χ = 45°, for steady loads and for loads turning with three blades (time-marched);
+the batched series against the exact basis and contraction lane by lane; every point the same
+whether evaluated alone or with others."""
 import math
 
 import numpy as np
 import pytest
 
-from components.inflow.field import field_lambda, model_tables
+from components.inflow.field import _basis, _contract, fast_constants, field_lambda, model_tables
+from components.inflow.field_batch import BATCH, batch_scratch, series_batch
 from components.inflow.model import FiniteStateInflow
 from components.inflow.special import (GL_T, GL_W, QTOP_POINTS, qbar_fast, qbar_table,
                                        qbar_top_table)
@@ -113,3 +116,48 @@ def test_field_is_the_same_on_one_thread_and_on_several():
     finally:
         numba.set_num_threads(n0)
     np.testing.assert_array_equal(one, many)
+
+
+def test_batched_series_matches_the_exact_basis_lane_by_lane():
+    """series_batch with its own coefficients in every lane (and a partly filled batch) against
+    field._basis + field._contract (Miller's Q̄) point by point, both forms of ℓ_z."""
+    m = FiniteStateInflow(13)
+    nb, mmax = m.kb - 1, m.mmax
+    kh, imh = model_tables(m)
+    cst, qtab = fast_constants(nb, mmax, kh), qbar_top_table(nb, mmax)
+    rng = np.random.default_rng(3)
+    nl = BATCH - 8
+    r = np.concatenate([[0.0, 1.0, 1.0, 0.999, 2.0], rng.uniform(0.0, 2.5, nl - 5)])
+    z = np.concatenate([[0.7, 0.0, 0.05, 0.0, 0.0], rng.uniform(0.0, 3.0, nl - 5)])
+    psi = rng.uniform(0.0, 2 * math.pi, nl)
+    xs = np.zeros(BATCH); ys = np.zeros(BATCH); zs = np.full(BATCH, 2.0)
+    xs[:nl], ys[:nl], zs[:nl] = r * np.cos(psi), r * np.sin(psi), z
+    decay = 0.7 ** np.add.outer(np.arange(mmax + 1), np.arange(nb + 1))
+    cv = rng.standard_normal((2, mmax + 1, nb + 1, BATCH)) * decay[None, :, :, None]
+    cg = rng.standard_normal((2, mmax + 1, nb + 1, BATCH)) * decay[None, :, :, None]
+    mact = np.ones(mmax + 1, np.int64)
+    mact[5] = 0                          # a harmonic that is zero everywhere is skipped
+    cv[:, 5] = cg[:, 5] = 0.0
+    shp = (mmax + 2, nb + 2)
+    tabs = [np.zeros(shp) for _ in range(9)]
+    trig, work = np.zeros((2, mmax + 1)), np.zeros((4, 64))
+    worst = 0.0
+    for use_val in (True, False):
+        out = np.zeros((3, BATCH))
+        series_batch(nl, xs, ys, zs, cv, cg, use_val, mact, nb, mmax, cst, qtab, out,
+                     *batch_scratch(nb))
+        for p in range(nl):
+            cpsi, spsi = _basis(xs[p], ys[p], zs[p], nb, mmax, kh, imh, GL_T, GL_W, *tabs, trig, work)
+            ref = _contract(np.ascontiguousarray(cv[..., p]), np.ascontiguousarray(cg[..., p]), nb,
+                            mmax, cpsi, spsi, *tabs[5:], trig, use_val)
+            worst = max(worst, np.max(np.abs(out[:, p] - ref)) / np.max(np.abs(ref)))
+    assert worst < 1e-9, worst     # (the batched series alone: measured 4e-15)
+
+
+def test_every_point_is_the_same_alone_and_in_a_batch():
+    """The lanes of a batch do not mix, nor do the padding lanes matter: bit-identical."""
+    m = _marched(45.0, revs=2)
+    pts = _points()
+    together = field_lambda(m, pts)
+    alone = np.vstack([field_lambda(m, p[None]) for p in pts])
+    np.testing.assert_array_equal(together, alone)
