@@ -303,10 +303,10 @@ def _queue(nsets, nb, mmax):
 def kernel_work(nb, mmax):
     """Work arrays of :func:`field_kernel_batch` for basis index k ≤ nb, harmonics m ≤ mmax:
     (queue 0, queue 1, series_batch scratch and result, res, owner, tasks, cv, cg, cp, memo_p)."""
-    sc, col, lq, iq = batch_scratch(nb)
+    sc, col, qt, row = batch_scratch(nb, mmax)
     cap = BATCH * ENTRIES_PER_POINT // 4
     c = (2, mmax + 1, nb + 1)
-    return (_queue(1, nb, mmax), _queue(2, nb, mmax), (sc, col, lq, iq, np.zeros((3, BATCH))),
+    return (_queue(1, nb, mmax), _queue(2, nb, mmax), (sc, col, qt, row, np.zeros((3, BATCH))),
             np.zeros((cap, 3)), np.zeros(cap, np.int64), np.zeros((TASKS_PER_POINT, 9)),
             np.zeros(c), np.zeros(c), np.zeros(c), np.full(3, np.nan))
 
@@ -317,7 +317,7 @@ def _flush(qu, nsets, mact, nb, mmax, cst, qtab, scr, res):
     at z = 2, results discarded) into res[slot[p]] = wt[:, p] ℓ_p, and empty the queue.
     nsets = 1: ℓ_z = ∂_z Σ cΦ (lift nodes), 2: ℓ_z = Σ aΦ (lifted series)."""
     xs, ys, zs, e, c, ver, ever, tver, slot, wt, cnt = qu
-    sc, col, lq, iq, rb = scr
+    sc, col, qt, row, rb = scr
     n = cnt[0]
     if n == 0:
         return
@@ -343,7 +343,7 @@ def _flush(qu, nsets, mact, nb, mmax, cst, qtab, scr, res):
             for p in range(nl):
                 tver[si, p] = ver[si, p]
     series_batch(nl, xs, ys, zs, c[nsets - 1], c[0], nsets == 2, mact, nb, mmax, cst, qtab, rb, sc,
-                 col, lq, iq)
+                 col, qt, row)
     for p in range(n):
         j = slot[p]
         res[j, 0] = wt[0, p] * rb[0, p]

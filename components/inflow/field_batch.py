@@ -6,7 +6,7 @@ whatever its neighbours: the results do not depend on how points are batched.
 
 Layouts: points xs[p], ys[p], zs[p] (z ≥ 0), coefficients c[group, m, k, p], result out[xyz, p];
 scratch: sc[row, p] (per-point scalars and k-sums), col[kind, n, p] (P̄, P̄/s, sP̄', Q̄ columns),
-lq[j, p] (Lagrange weights), iq[p] (first table row).
+qt[2m + c, p] (the top pair of Q̄ interpolated in the table), row[2m + c] (one point's qt).
 """
 from __future__ import annotations
 
@@ -23,15 +23,16 @@ EDGE_EPS = 1e-7   # points closer than this (in ν and η) to the rim are evalua
 
 
 @njit(cache=True)
-def batch_scratch(nb):
-    """Scratch arrays of :func:`series_batch` for basis index k ≤ nb: (sc, col, lq, iq)."""
-    return (np.zeros((22, BATCH)), np.zeros((4, nb + 3, BATCH)), np.zeros((QTOP_POINTS, BATCH)),
-            np.zeros(BATCH, np.int64))
+def batch_scratch(nb, mmax):
+    """Scratch arrays of :func:`series_batch` for basis index k ≤ nb, harmonics m ≤ mmax:
+    (sc, col, qt, row)."""
+    return (np.zeros((22, BATCH)), np.zeros((4, nb + 3, BATCH)), np.zeros((2 * (mmax + 1), BATCH)),
+            np.zeros(2 * (mmax + 1)))
 
 
 @njit(cache=True)
-def series_batch(nl, xs, ys, zs, cval, cgrad, use_val, mact, nb, mmax, cst, qtab, out, sc, col, lq,
-                 iq):
+def series_batch(nl, xs, ys, zs, cval, cgrad, use_val, mact, nb, mmax, cst, qtab, out, sc, col, qt,
+                 row):
     """ℓ at the first nl ≤ BATCH points (x, y, z ≥ 0) into out[xyz, p]: in-plane from
     cgrad[g, m, k, p], ℓ_z = Σ a Φ from cval if use_val, else ∂_z Σ c Φ (cval unused). Harmonics with mact[m] = 0 are
     skipped (zero coefficients in every lane). cst = field.fast_constants, qtab =
@@ -50,7 +51,8 @@ def series_batch(nl, xs, ys, zs, cval, cgrad, use_val, mact, nb, mmax, cst, qtab
     rad, tan, lz = out[0], out[1], out[2]
     ntop = nb + 1
     npan = qtab.shape[0] - 1
-    npt = lq.shape[0]
+    npt = QTOP_POINTS
+    qflat = qtab.reshape(npan + 1, 2 * (mmax + 1))
     for p in range(nl):      # per-point set-up (not vectorised: branches, atan, pow)
         x, y, z = xs[p], ys[p], zs[p]
         nup, etap, _ = ellipsoidal(x, y, z)
@@ -70,14 +72,19 @@ def series_batch(nl, xs, ys, zs, cval, cgrad, use_val, mact, nb, mmax, cst, qtab
         inv[p] = 1.0 / (nup * nup + etap * etap)
         tt = math.atan(etap) * (npan / (0.5 * math.pi))
         i0 = min(max(int(tt) - npt // 2 + 1, 0), npan + 1 - npt)
-        iq[p] = i0
         xl = tt - i0
+        # the interpolated top pair of every harmonic: qt[2m + c, p] = Σ_j lq_j qtab[i0 + j, m, c]
+        for mc in range(2 * (mmax + 1)):
+            row[mc] = 0.0
         for j in range(npt):
             wj = cst[6, 0, j]
             for l in range(npt):
                 if l != j:
                     wj *= xl - l
-            lq[j, p] = wj
+            for mc in range(2 * (mmax + 1)):
+                row[mc] += wj * qflat[i0 + j, mc]
+        for mc in range(2 * (mmax + 1)):
+            qt[mc, p] = row[mc]
         cc = iup ** ntop
         c1[p] = cc
         c0[p] = cc * iup
@@ -152,14 +159,8 @@ def series_batch(nl, xs, ys, zs, cval, cgrad, use_val, mact, nb, mmax, cst, qtab
                     sdp[n, p] = fn * nu[p] * pt[n, p] + f * pt[n - 1, p]
         # Q̄ columns: top pair from the table, then down (special.qbar_fast)
         for p in range(nl):
-            ga = 0.0
-            gb = 0.0
-            i0 = iq[p]
-            for j in range(npt):
-                ga += lq[j, p] * qtab[i0 + j, m, 0]
-                gb += lq[j, p] * qtab[i0 + j, m, 1]
-            q[ntop, p] = ga * c0[p]
-            q[ntop - 1, p] = gb * c1[p]
+            q[ntop, p] = qt[2 * m, p] * c0[p]
+            q[ntop - 1, p] = qt[2 * m + 1, p] * c1[p]
         for n in range(ntop - 1, m, -1):
             f = cst[3, m, n]
             for p in range(nl):

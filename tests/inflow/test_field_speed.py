@@ -145,7 +145,7 @@ def test_batched_series_matches_the_exact_basis_lane_by_lane():
     for use_val in (True, False):
         out = np.zeros((3, BATCH))
         series_batch(nl, xs, ys, zs, cv, cg, use_val, mact, nb, mmax, cst, qtab, out,
-                     *batch_scratch(nb))
+                     *batch_scratch(nb, mmax))
         for p in range(nl):
             cpsi, spsi = _basis(xs[p], ys[p], zs[p], nb, mmax, kh, imh, GL_T, GL_W, *tabs, trig, work)
             ref = _contract(np.ascontiguousarray(cv[..., p]), np.ascontiguousarray(cg[..., p]), nb,
