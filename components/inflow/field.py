@@ -373,7 +373,9 @@ def field_kernel_batch(pts, chi, vconv, vmode, t, t_rest, zlift, below, hist_t, 
     evaluated BATCH points at a time by field_batch.series_batch (tabulated top Q̄, qtab =
     special.qbar_top_table(nb, mmax); cst = fast_constants(nb, mmax, khat)), harmonics that are
     zero in the whole history skipped, delayed coefficients read once for consecutive entries
-    that share them (history._coef_avg_fast memo; the lifted series' sets by (delay, field)).
+    that share them (history._coef_avg_fast memo; the lifted series' sets by (delay, field); a
+    history of one snapshot without rotating harmonics, steady operation, is the same at any
+    delay: read once per set).
     Per point, field_kernel's terms become tasks[j] = (kind, x, y, z, t, s₁, set, reverse, fac):
     kind 0 a lift segment (_segment: its nodes are queued), kind 1 a lifted series (_lifted after
     its segment), each with weight fac = ±1. Their entries res[e, xyz] are summed into
@@ -391,6 +393,10 @@ def field_kernel_batch(pts, chi, vconv, vmode, t, t_rest, zlift, below, hist_t, 
     cap = res.shape[0]
     ne = 0
     memo_p[:] = np.nan
+    # one snapshot, every harmonic in the fixed frame: the delayed sets do not depend on the delay
+    frozen = count == 1
+    for m in range(wsh.shape[0]):
+        frozen &= wsh[m] == 0.0
     key_t, key_f = np.nan, -1          # (delay, forward) of the sets now in cv, cg
     vers = np.zeros(2, np.int64)       # versions of cp (0) and of cv, cg (1), from 1 on
     for qu in (q0, q1):
@@ -450,7 +456,7 @@ def field_kernel_batch(pts, chi, vconv, vmode, t, t_rest, zlift, below, hist_t, 
             if tasks[j, 0] == 1:
                 # lifted series (_lifted): sets (0, 1) forward or (2, 3) adjoint at time tt
                 fwd = int(tasks[j, 6])
-                if not (tt == key_t and fwd == key_f):
+                if not (fwd == key_f and (tt == key_t or frozen)):
                     _coef_at(hist_t, hist, head, count, tt, 0 if fwd else 2, wsh, cv)
                     _coef_at(hist_t, hist, head, count, tt, 1 if fwd else 3, wsh, cg)
                     key_t, key_f = tt, fwd
@@ -487,7 +493,7 @@ def field_kernel_batch(pts, chi, vconv, vmode, t, t_rest, zlift, below, hist_t, 
                     s, s_lo, s_hi = s1 - s, s1 - s_hi, s1 - s_lo
                 zs = tz + s * ez
                 ta, tb = tt - s_hi / vconv, tt - s_lo / vconv
-                if not (ta == memo_p[0] and tb == memo_p[1] and sp == memo_p[2]):
+                if not (sp == memo_p[2] and (ta == memo_p[0] and tb == memo_p[1] or frozen)):
                     _coef_avg_fast(hist_t, hist, head, count, ta, tb, sp, wsh, vconv, vmode, cp,
                                    memo_p)
                     vers[0] += 1
