@@ -8,7 +8,8 @@
   disk, near the plane above (exact lift) and below (characteristic), against a plain-numpy
   evaluation of the same Morillo series (ℓ_z above the disk, vectorised over points) and against
   the exact reference kernel (field_lambda(exact=True), the kernel before the fast path) in the
-  same run.
+  same run; near the plane and below also for a time-marched 3-bladed history (_marched_model),
+  whose lift nodes each read their own delayed pressure.
 
 Run: python benchmarks/inflow.py [--n-order N] [--points P]
 """
@@ -89,6 +90,23 @@ def _model(n_order):
     m = FiniteStateInflow(n_order, mass_flow="uniform")
     m.set_flow(0.1, 0.0, math.radians(45.0))
     m.set_steady(m.tau_from_pressure(lambda r, p: 0.012 * np.sqrt(1 - r ** 2) * (1 + 0.3 * np.cos(p))))
+    return m
+
+
+def _marched_model(n_order, revs=2, step_deg=6.0, blades=3):
+    """A 3-bladed rotor at 45° skew with lift ∝ r² varying 1/rev, marched from rest: a history
+    of many snapshots with rotating harmonics, so every lift node reads its own delayed pressure
+    (the steady _model's one-snapshot history is the same at every delay)."""
+    m = FiniteStateInflow(n_order, mass_flow="uniform", n_blades=blades)
+    r = 0.1 + 0.9 * (np.arange(10) + 0.5) / 10
+    dr = np.full(10, 0.09)
+    lift = 0.0047 * math.pi / (blades * np.sum(r ** 2 * dr)) * r ** 2
+    dt = math.radians(step_deg)
+    m.set_flow(0.1, 0.0, math.radians(45.0))
+    m.reset_history(rest=True)
+    for i in range(round(revs * 360 / step_deg)):
+        psi = i * dt + 2 * math.pi * np.arange(blades) / blades
+        m.step(dt, m.tau_from_blades(np.outer(1 + 0.3 * np.sin(psi), lift), r, dr, psi))
     return m
 
 
@@ -283,6 +301,14 @@ def main(argv=None):
         print(f"field, numba kernel, {label:32s}: {rate:12.3e} points/s on one core ({rate / rate_np:5.2f}x numpy, "
               f"{rate / rate_old:4.1f}x the exact kernel {rate_old:9.3e}; max difference {err:.0e} "
               f"of the centre value); {rate_all:9.3e} points/s on {threads} threads")
+    mm = _marched_model(args.n_order)
+    numba.set_num_threads(1)
+    for label, pts in (("near plane, time-marched history", near), ("below, time-marched history", below)):
+        rate = _rate(lambda: field_lambda(mm, pts), n)
+        rate_old = _rate(lambda: field_lambda(mm, pts, exact=True), n)
+        print(f"field, numba kernel, {label:32s}: {rate:12.3e} points/s on one core "
+              f"({rate / rate_old:4.1f}x the exact kernel {rate_old:9.3e})")
+    numba.set_num_threads(threads)
     vz_np = numpy_vz_above(m, far)
     vz_nb = field_lambda(m, far)[:, 2]
     rel = np.max(np.abs(vz_np - vz_nb)) / np.max(np.abs(vz_nb))
