@@ -34,9 +34,9 @@ def batch_scratch(nb, mmax):
 def series_batch(nl, xs, ys, zs, cval, cgrad, use_val, mact, nb, mmax, cst, qtab, out, sc, col, qt,
                  row):
     """ℓ at the first nl ≤ BATCH points (x, y, z ≥ 0) into out[xyz, p]: in-plane from
-    cgrad[g, m, k, p], ℓ_z = Σ a Φ from cval if use_val, else ∂_z Σ c Φ (cval unused). Harmonics with mact[m] = 0 are
-    skipped (zero coefficients in every lane). cst = field.fast_constants, qtab =
-    special.qbar_top_table; scratch from :func:`batch_scratch`.
+    cgrad[g, m, k, p], ℓ_z = Σ a Φ from cval if use_val, else ∂_z Σ c Φ (cval unused).
+    Harmonics with mact[m] = 0 are skipped (zero coefficients in every lane). cst =
+    field.fast_constants, qtab = special.qbar_top_table; scratch from :func:`batch_scratch`.
     Per harmonic m: P̄ by the recurrences of special.pbar_table (P̄ = s·P̄/s for m ≥ 1), Q̄ from
     the tabulated top pair (Lagrange interpolation in atan η) by the backward recurrence
     (special.qbar_fast), cos mψ, sin mψ by angle addition; the k-sums A = Σ c sP̄'Q̄,
@@ -52,7 +52,7 @@ def series_batch(nl, xs, ys, zs, cval, cgrad, use_val, mact, nb, mmax, cst, qtab
     ntop = nb + 1
     npan = qtab.shape[0] - 1
     npt = QTOP_POINTS
-    qflat = qtab.reshape(npan + 1, 2 * (mmax + 1))
+    qflat = qtab.reshape(npan + 1, 2 * qtab.shape[1])      # [i, 2m + c]
     for p in range(nl):      # per-point set-up (not vectorised: branches, atan, pow)
         x, y, z = xs[p], ys[p], zs[p]
         nup, etap, _ = ellipsoidal(x, y, z)
