@@ -34,7 +34,7 @@ import numpy as np
 from numba import njit
 
 from .field_batch import BATCH, EDGE_EPS, LANES, batch_scratch, series_batch
-from .history import _active_m, _coef_at, _coef_avg, _coef_avg_fast
+from .history import _active_m, _coef_at, _coef_avg, _coef_avg_cells
 from .special import (GL_T, GL_W, PB_A, PB_AINV, PB_KD, QTOP_POINTS, ellipsoidal, pbar_table,
                       qbar_table, qbar_top_table)
 
@@ -302,13 +302,16 @@ def _queue(nsets, nb, mmax):
 @njit(cache=True)
 def kernel_work(nb, mmax):
     """Work arrays of :func:`field_kernel_batch` for basis index k ≤ nb, harmonics m ≤ mmax:
-    (queue 0, queue 1, series_batch scratch and result, res, owner, tasks, cv, cg, cp, memo_p)."""
+    (queue 0, queue 1, series_batch scratch and result, res, owner, tasks, cv, cg, cp, memo_p,
+    cum, ckey) (history._coef_avg_cells: cp, its memo_p, the running integrals cum[j, g, m, k]
+    at the cell ends ckey[j])."""
     sc, col, qt, row = batch_scratch(nb, mmax)
     cap = BATCH * ENTRIES_PER_POINT // 4
     c = (2, mmax + 1, nb + 1)
     return (_queue(1, nb, mmax), _queue(2, nb, mmax), (sc, col, qt, row, np.zeros((3, BATCH))),
             np.zeros((cap, 3)), np.zeros(cap, np.int64), np.zeros((TASKS_PER_POINT, 9)),
-            np.zeros(c), np.zeros(c), np.zeros(c), np.full(3, np.nan))
+            np.zeros(c), np.zeros(c), np.zeros(c), np.full(3, np.nan), np.zeros((2, *c)),
+            np.full((2, 2), np.nan))
 
 
 @njit(cache=True)
@@ -373,9 +376,10 @@ def field_kernel_batch(pts, chi, vconv, vmode, t, t_rest, zlift, below, hist_t, 
     evaluated BATCH points at a time by field_batch.series_batch (tabulated top Q̄, qtab =
     special.qbar_top_table(nb, mmax); cst = fast_constants(nb, mmax, khat)), harmonics that are
     zero in the whole history skipped, delayed coefficients read once for consecutive entries
-    that share them (history._coef_avg_fast memo; the lifted series' sets by (delay, field); a
-    history of one snapshot without rotating harmonics, steady operation, is the same at any
-    delay: read once per set).
+    that share them (history._coef_avg_cells: memo, and the running integral at a cell end read
+    once for the two cells that share it; the lifted series' sets by (delay, field); a history
+    of one snapshot without rotating harmonics, steady operation, is the same at any delay:
+    read once per set).
     Per point, field_kernel's terms become tasks[j] = (kind, x, y, z, t, s₁, set, reverse, fac):
     kind 0 a lift segment (_segment: its nodes are queued), kind 1 a lifted series (_lifted after
     its segment), each with weight fac = ±1. Their entries res[e, xyz] are summed into
@@ -389,10 +393,11 @@ def field_kernel_batch(pts, chi, vconv, vmode, t, t_rest, zlift, below, hist_t, 
     mact_p = np.ones(mmax + 1, np.int64)
     _active_m(hist, count, 0, 4, mact_s)
     _active_m(hist, count, 4, 8, mact_p)
-    q0, q1, scr, res, owner, tasks, cv, cg, cp, memo_p = work
+    q0, q1, scr, res, owner, tasks, cv, cg, cp, memo_p, cum, ckey = work
     cap = res.shape[0]
     ne = 0
     memo_p[:] = np.nan
+    ckey[:] = np.nan
     # one snapshot, every harmonic in the fixed frame: the delayed sets do not depend on the delay
     frozen = count == 1
     for m in range(wsh.shape[0]):
@@ -494,17 +499,18 @@ def field_kernel_batch(pts, chi, vconv, vmode, t, t_rest, zlift, below, hist_t, 
                 zs = tz + s * ez
                 ta, tb = tt - s_hi / vconv, tt - s_lo / vconv
                 if not (sp == memo_p[2] and (ta == memo_p[0] and tb == memo_p[1] or frozen)):
-                    _coef_avg_fast(hist_t, hist, head, count, ta, tb, sp, wsh, vconv, vmode, cp,
-                                   memo_p)
+                    _coef_avg_cells(hist_t, hist, head, count, ta, tb, sp, wsh, mact_p, vconv,
+                                    vmode, cp, memo_p, cum, ckey)
                     vers[0] += 1
                 f = -fac * (2.0 * s1 * nodes[g] * weights[g])
                 p = cnt0[0]
                 xs0[p], ys0[p], zs0[p] = tx + s * ex, ty, abs(zs)
-                if ever0[0, p] != vers[0]:
+                if ever0[0, p] != vers[0]:     # the entries _flush transposes
                     for gg in range(2):
                         for m in range(mmax + 1):
-                            for k in range(nb + 1):
-                                e0[0, p, gg, m, k] = cp[gg, m, k]
+                            if mact_p[m]:
+                                for k in range(m, nb + 1):
+                                    e0[0, p, gg, m, k] = cp[gg, m, k]
                     ever0[0, p] = vers[0]
                 ver0[0, p] = vers[0]
                 slot0[p] = ne

@@ -107,59 +107,116 @@ def _coef_avg(hist_t, hist, head, count, ta, tb, si, wsh, out):
     _to_fixed(out, wsh, 0.5 * (ta + tb), 0.5 * (tb - ta))
 
 
-@njit(cache=True)
-def _cum_add(hist_t, hist, head, count, tq, si, fac, out):
-    """out += fac · C(tq) for every entry (C: running integral in set si, as :func:`_cum_at`)."""
+@njit(cache=True, inline="always")
+def _cum_fill(hist_t, hist, head, count, tq, si, mact, cum, j):
+    """cum[j, g, m, k] = C(tq), the running integral in set si at time tq as :func:`_cum_at`
+    (unscaled), for the harmonics with mact[m] = 1 and k ≥ m (other entries are left as they
+    are). Bracketed once for all entries; ring-buffer indices wrapped by a subtraction."""
     size = hist_t.shape[0]
-    last = (head + count - 1) % size
+    last = head + count - 1
+    if last >= size:
+        last -= size
+    d = 0.0
     if tq >= hist_t[last]:
-        i0, i1, w, d, j = last, last, 0.0, tq - hist_t[last], last
+        i0 = i1 = last
+        w = 0.0
+        d = tq - hist_t[last]
     elif tq <= hist_t[head]:
-        i0, i1, w, d, j = head, head, 0.0, -(hist_t[head] - tq), head
+        i0 = i1 = head
+        w = 0.0
+        d = -(hist_t[head] - tq)
     else:
-        i0, i1, w = _bracket(hist_t, head, count, tq)
-        d, j = 0.0, i0
-    a = hist[i0, si]
-    b = hist[i1, si]
-    r = hist[j, si - 2]
-    for g in range(out.shape[0]):
-        for m in range(out.shape[1]):
-            for k in range(m, out.shape[2]):
-                out[g, m, k] += fac * ((1.0 - w) * a[g, m, k] + w * b[g, m, k] + d * r[g, m, k])
+        lo, hi = 0, count - 1
+        while hi - lo > 1:
+            mid = (lo + hi) // 2
+            im = head + mid
+            if im >= size:
+                im -= size
+            if hist_t[im] <= tq:
+                lo = mid
+            else:
+                hi = mid
+        i0 = head + lo
+        if i0 >= size:
+            i0 -= size
+        i1 = head + hi
+        if i1 >= size:
+            i1 -= size
+        w = (tq - hist_t[i0]) / (hist_t[i1] - hist_t[i0])
+    w0 = 1.0 - w
+    for g in range(2):
+        for m in range(mact.shape[0]):
+            if mact[m] == 0:
+                continue
+            for k in range(m, cum.shape[3]):
+                cum[j, g, m, k] = (w0 * hist[i0, si, g, m, k] + w * hist[i1, si, g, m, k] +
+                                   d * hist[i0, si - 2, g, m, k])
 
 
-@njit(cache=True)
-def _coef_avg_fast(hist_t, hist, head, count, ta, tb, si, wsh, vconv, vmode, out, memo):
-    """:func:`_coef_avg` divided by the mass flows as in :func:`_segment`, with one bracketing
-    per cell end instead of one per entry, and memo = (ta, tb, si) of the set now in out (the
-    cells of points at the same height and time coincide; memo is reset by each kernel call)."""
+@njit(cache=True, inline="always")
+def _coef_avg_cells(hist_t, hist, head, count, ta, tb, si, wsh, mact, vconv, vmode, out, memo,
+                    cum, ckey):
+    """:func:`_coef_avg` divided by the mass flows as in field._segment (Φ_p = Σ (τ̂/V) Φ: V_T
+    for (0,1), vmode for the rest), into out[g, m, k] for the harmonics with mact[m] = 1 and
+    k ≥ m, the entries the batched series reads (the others are left as they are; all are
+    written if the cell is degenerate). memo = (ta, tb, si) of the set now in out (the cells of
+    points at the same height and time coincide). cum[j, g, m, k] holds the running integral of
+    set si + 2 at the cell end ckey[j] = (t, si + 2), j = 0, 1: the end that adjacent cells of a
+    segment share (a cell's ta is the next one's tb) is read once. memo and ckey are reset (NaN)
+    by each kernel call. The same operations in the same order as the per-entry reading it
+    replaced (running integrals, then the turn to the fixed frame, history._to_fixed): the same
+    numbers; cos, sin and sinc once per run of equal w_m."""
     if memo[0] == ta and memo[1] == tb and memo[2] == si:
         return
     memo[0], memo[1], memo[2] = ta, tb, si
+    sc = 1.0 / vmode
     if tb - ta < 1e-9 or count == 1:
         _coef_at(hist_t, hist, head, count, 0.5 * (ta + tb), si, wsh, out)
-    else:
-        inv = 1.0 / (tb - ta)
-        out[:] = 0.0
-        _cum_add(hist_t, hist, head, count, tb, si + 2, inv, out)
-        _cum_add(hist_t, hist, head, count, ta, si + 2, -inv, out)
-        _to_fixed(out, wsh, 0.5 * (ta + tb), 0.5 * (tb - ta))
-    # Φ_p = Σ (τ̂/V) Φ: V_T for (0,1), vmode for the rest (as in _segment)
-    sc = 1.0 / vmode
-    for g in range(out.shape[0]):
-        for m in range(out.shape[1]):
-            for k in range(out.shape[2]):
-                out[g, m, k] *= sc
-    out[0, 0, 1] *= vmode / vconv
-
-
-@njit(cache=True)
-def _coef_at_memo(hist_t, hist, head, count, tq, si, wsh, out, memo):
-    """:func:`_coef_at`, skipped when out already holds set si at tq (memo = (tq, si))."""
-    if memo[0] == tq and memo[1] == si:
+        for g in range(out.shape[0]):
+            for m in range(out.shape[1]):
+                for k in range(out.shape[2]):
+                    out[g, m, k] *= sc
+        out[0, 0, 1] *= vmode / vconv
         return
-    memo[0], memo[1] = tq, si
-    _coef_at(hist_t, hist, head, count, tq, si, wsh, out)
+    # the cell ends in cum: jb for tb, ja for ta (an end already there is kept)
+    sk = si + 2.0
+    if ckey[0, 0] == tb and ckey[0, 1] == sk:
+        jb = 0
+    elif ckey[1, 0] == tb and ckey[1, 1] == sk:
+        jb = 1
+    else:
+        jb = 1 if (ckey[0, 0] == ta and ckey[0, 1] == sk) else 0
+        _cum_fill(hist_t, hist, head, count, tb, si + 2, mact, cum, jb)
+        ckey[jb, 0], ckey[jb, 1] = tb, sk
+    ja = 1 - jb
+    if not (ckey[ja, 0] == ta and ckey[ja, 1] == sk):
+        _cum_fill(hist_t, hist, head, count, ta, si + 2, mact, cum, ja)
+        ckey[ja, 0], ckey[ja, 1] = ta, sk
+    inv = 1.0 / (tb - ta)
+    tm = 0.5 * (ta + tb)
+    fac = 0.5 * (tb - ta)
+    wl = 0.0
+    cs = sn = 1.0
+    for m in range(out.shape[1]):
+        if mact[m] == 0:
+            continue
+        wm = wsh[m]
+        if wm != 0.0 and wm != wl:
+            x = wm * fac
+            sx = math.sin(x) / x
+            ph = wm * tm
+            cs = math.cos(ph) * sx
+            sn = math.sin(ph) * sx
+            wl = wm
+        for k in range(m, out.shape[2]):
+            c = inv * cum[jb, 0, m, k] - inv * cum[ja, 0, m, k]
+            s = inv * cum[jb, 1, m, k] - inv * cum[ja, 1, m, k]
+            if wm != 0.0:
+                c, s = c * cs + s * sn, s * cs - c * sn
+            out[0, m, k] = c * sc
+            out[1, m, k] = s * sc
+    if mact[0]:
+        out[0, 0, 1] *= vmode / vconv
 
 
 @njit(cache=True)
