@@ -284,6 +284,8 @@ def field_kernel(pts, chi, vconv, vmode, t, t_rest, zlift, below, hist_t, hist, 
 
 ENTRIES_PER_POINT = 40       # at most 3 lifted series and 36 lift nodes per point (fei: 3 × 13)
 TASKS_PER_POINT = 6          # lift segments and lifted series of one point (fei: 3 + 3)
+NODE_SLOTS = 16              # cell slots per term (the nodes of a longer rule share them)
+CELL_SLOTS = 2 + TASKS_PER_POINT * NODE_SLOTS     # delayed-pressure cells kept per kernel call
 
 
 @njit(cache=True)
@@ -303,15 +305,16 @@ def _queue(nsets, nb, mmax):
 def kernel_work(nb, mmax):
     """Work arrays of :func:`field_kernel_batch` for basis index k ≤ nb, harmonics m ≤ mmax:
     (queue 0, queue 1, series_batch scratch and result, res, owner, tasks, cv, cg, cp, memo_p,
-    cum, ckey) (history._coef_avg_cells: cp, its memo_p, the running integrals cum[j, g, m, k]
-    at the cell ends ckey[j])."""
+    sver, cum, ckey): the delayed pressure of lift cells cp[o, g, m, k] (CELL_SLOTS) with their
+    keys memo_p[o] = (ta, tb, set) and version numbers sver[o]; the running integrals
+    cum[j, g, m, k] at the cell ends ckey[j] (history._coef_avg_cells)."""
     sc, col, qt, row = batch_scratch(nb, mmax)
     cap = BATCH * ENTRIES_PER_POINT // 4
     c = (2, mmax + 1, nb + 1)
     return (_queue(1, nb, mmax), _queue(2, nb, mmax), (sc, col, qt, row, np.zeros((3, BATCH))),
             np.zeros((cap, 3)), np.zeros(cap, np.int64), np.zeros((TASKS_PER_POINT, 9)),
-            np.zeros(c), np.zeros(c), np.zeros(c), np.full(3, np.nan), np.zeros((2, *c)),
-            np.full((2, 2), np.nan))
+            np.zeros(c), np.zeros(c), np.zeros((CELL_SLOTS, *c)), np.full((CELL_SLOTS, 3), np.nan),
+            np.zeros(CELL_SLOTS, np.int64), np.zeros((2, *c)), np.full((2, 2), np.nan))
 
 
 @njit(cache=True)
@@ -393,7 +396,7 @@ def field_kernel_batch(pts, chi, vconv, vmode, t, t_rest, zlift, below, hist_t, 
     mact_p = np.ones(mmax + 1, np.int64)
     _active_m(hist, count, 0, 4, mact_s)
     _active_m(hist, count, 4, 8, mact_p)
-    q0, q1, scr, res, owner, tasks, cv, cg, cp, memo_p, cum, ckey = work
+    q0, q1, scr, res, owner, tasks, cv, cg, cp, memo_p, sver, cum, ckey = work
     cap = res.shape[0]
     ne = 0
     memo_p[:] = np.nan
@@ -403,7 +406,7 @@ def field_kernel_batch(pts, chi, vconv, vmode, t, t_rest, zlift, below, hist_t, 
     for m in range(wsh.shape[0]):
         frozen &= wsh[m] == 0.0
     key_t, key_f = np.nan, -1          # (delay, forward) of the sets now in cv, cg
-    vers = np.zeros(2, np.int64)       # versions of cp (0) and of cv, cg (1), from 1 on
+    vers = np.zeros(2, np.int64)       # last versions of cp[o] (0) and of cv, cg (1), from 1 on
     for qu in (q0, q1):
         qu[5][:] = -1                  # ver, ever, tver: nothing queued, copied, transposed
         qu[6][:] = -1
@@ -498,21 +501,26 @@ def field_kernel_batch(pts, chi, vconv, vmode, t, t_rest, zlift, below, hist_t, 
                     s, s_lo, s_hi = s1 - s, s1 - s_hi, s1 - s_lo
                 zs = tz + s * ez
                 ta, tb = tt - s_hi / vconv, tt - s_lo / vconv
-                if not (sp == memo_p[2] and (ta == memo_p[0] and tb == memo_p[1] or frozen)):
+                # the cell's slot: the same node of the same term of the point before (the
+                # cells of points at the same height and time coincide), one per set if frozen
+                o = sp - 4 if frozen else 2 + (j * NODE_SLOTS + g) % (CELL_SLOTS - 2)
+                if not (sp == memo_p[o, 2] and (ta == memo_p[o, 0] and tb == memo_p[o, 1] or
+                                                frozen)):
                     _coef_avg_cells(hist_t, hist, head, count, ta, tb, sp, wsh, mact_p, vconv,
-                                    vmode, cp, memo_p, cum, ckey)
+                                    vmode, cp, o, memo_p, cum, ckey)
                     vers[0] += 1
+                    sver[o] = vers[0]
                 f = -fac * (2.0 * s1 * nodes[g] * weights[g])
                 p = cnt0[0]
                 xs0[p], ys0[p], zs0[p] = tx + s * ex, ty, abs(zs)
-                if ever0[0, p] != vers[0]:     # the entries _flush transposes
+                if ever0[0, p] != sver[o]:     # the entries _flush transposes
                     for gg in range(2):
                         for m in range(mmax + 1):
                             if mact_p[m]:
                                 for k in range(m, nb + 1):
-                                    e0[0, p, gg, m, k] = cp[gg, m, k]
-                    ever0[0, p] = vers[0]
-                ver0[0, p] = vers[0]
+                                    e0[0, p, gg, m, k] = cp[o, gg, m, k]
+                    ever0[0, p] = sver[o]
+                ver0[0, p] = sver[o]
                 slot0[p] = ne
                 wt0[0, p] = wt0[1, p] = -f if zs < 0.0 else f
                 wt0[2, p] = f

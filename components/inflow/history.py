@@ -154,29 +154,27 @@ def _cum_fill(hist_t, hist, head, count, tq, si, mact, cum, j):
 
 
 @njit(cache=True, inline="always")
-def _coef_avg_cells(hist_t, hist, head, count, ta, tb, si, wsh, mact, vconv, vmode, out, memo,
-                    cum, ckey):
+def _coef_avg_cells(hist_t, hist, head, count, ta, tb, si, wsh, mact, vconv, vmode, out, o,
+                    memo, cum, ckey):
     """:func:`_coef_avg` divided by the mass flows as in field._segment (Φ_p = Σ (τ̂/V) Φ: V_T
-    for (0,1), vmode for the rest), into out[g, m, k] for the harmonics with mact[m] = 1 and
+    for (0,1), vmode for the rest), into out[o, g, m, k] for the harmonics with mact[m] = 1 and
     k ≥ m, the entries the batched series reads (the others are left as they are; all are
-    written if the cell is degenerate). memo = (ta, tb, si) of the set now in out (the cells of
-    points at the same height and time coincide). cum[j, g, m, k] holds the running integral of
-    set si + 2 at the cell end ckey[j] = (t, si + 2), j = 0, 1: the end that adjacent cells of a
-    segment share (a cell's ta is the next one's tb) is read once. memo and ckey are reset (NaN)
-    by each kernel call. The same operations in the same order as the per-entry reading it
-    replaced (running integrals, then the turn to the fixed frame, history._to_fixed): the same
-    numbers; cos, sin and sinc once per run of equal w_m."""
-    if memo[0] == ta and memo[1] == tb and memo[2] == si:
-        return
-    memo[0], memo[1], memo[2] = ta, tb, si
+    written if the cell is degenerate); memo[o] = (ta, tb, si). cum[j, g, m, k] holds the
+    running integral of set si + 2 at the cell end ckey[j] = (t, si + 2), j = 0, 1: the end that
+    adjacent cells of a segment share (a cell's ta is the next one's tb) is read once (ckey is
+    reset, NaN, by each kernel call). The same operations in the same order as the per-entry
+    reading it replaced (running integrals, then the turn to the fixed frame, _to_fixed): the
+    same numbers; cos, sin and sinc once per run of equal w_m."""
+    memo[o, 0], memo[o, 1], memo[o, 2] = ta, tb, si
     sc = 1.0 / vmode
     if tb - ta < 1e-9 or count == 1:
-        _coef_at(hist_t, hist, head, count, 0.5 * (ta + tb), si, wsh, out)
-        for g in range(out.shape[0]):
-            for m in range(out.shape[1]):
-                for k in range(out.shape[2]):
-                    out[g, m, k] *= sc
-        out[0, 0, 1] *= vmode / vconv
+        res = out[o]
+        _coef_at(hist_t, hist, head, count, 0.5 * (ta + tb), si, wsh, res)
+        for g in range(res.shape[0]):
+            for m in range(res.shape[1]):
+                for k in range(res.shape[2]):
+                    res[g, m, k] *= sc
+        res[0, 0, 1] *= vmode / vconv
         return
     # the cell ends in cum: jb for tb, ja for ta (an end already there is kept)
     sk = si + 2.0
@@ -197,7 +195,7 @@ def _coef_avg_cells(hist_t, hist, head, count, ta, tb, si, wsh, mact, vconv, vmo
     fac = 0.5 * (tb - ta)
     wl = 0.0
     cs = sn = 1.0
-    for m in range(out.shape[1]):
+    for m in range(out.shape[2]):
         if mact[m] == 0:
             continue
         wm = wsh[m]
@@ -208,15 +206,15 @@ def _coef_avg_cells(hist_t, hist, head, count, ta, tb, si, wsh, mact, vconv, vmo
             cs = math.cos(ph) * sx
             sn = math.sin(ph) * sx
             wl = wm
-        for k in range(m, out.shape[2]):
+        for k in range(m, out.shape[3]):
             c = inv * cum[jb, 0, m, k] - inv * cum[ja, 0, m, k]
             s = inv * cum[jb, 1, m, k] - inv * cum[ja, 1, m, k]
             if wm != 0.0:
                 c, s = c * cs + s * sn, s * cs - c * sn
-            out[0, m, k] = c * sc
-            out[1, m, k] = s * sc
+            out[o, 0, m, k] = c * sc
+            out[o, 1, m, k] = s * sc
     if mact[0]:
-        out[0, 0, 1] *= vmode / vconv
+        out[o, 0, 0, 1] *= vmode / vconv
 
 
 @njit(cache=True)
