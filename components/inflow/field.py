@@ -338,14 +338,18 @@ def _flush(qu, nsets, mact, nb, mmax, cst, qtab, scr, res):
         moved = False
         for p in range(nl):
             moved |= ver[si, p] != tver[si, p]
-        if moved:      # c[si, g, m, k, p] = e[si, p, g, m, k] (the entries series_batch reads)
-            for m in range(mmax + 1):
-                if mact[m] == 0:
-                    continue
-                for g in range(2):
-                    for k in range(m, nb + 1):
+        if moved:      # c[si, g, m, k, p] = e[si, p, g, m, k] (the entries series_batch reads),
+            # over flat entry indices (g, m, k) → (g (mmax + 1) + m)(nb + 1) + k
+            ef = e[si].reshape((BATCH, 2 * (mmax + 1) * (nb + 1)))
+            cf = c[si].reshape((2 * (mmax + 1) * (nb + 1), BATCH))
+            for g in range(2):
+                for m in range(mmax + 1):
+                    if mact[m] == 0:
+                        continue
+                    r0 = (g * (mmax + 1) + m) * (nb + 1)
+                    for f in range(r0 + m, r0 + nb + 1):
                         for p in range(nl):
-                            c[si, g, m, k, p] = e[si, p, g, m, k]
+                            cf[f, p] = ef[p, f]
             for p in range(nl):
                 tver[si, p] = ver[si, p]
     series_batch(nl, xs, ys, zs, c[nsets - 1], c[0], nsets == 2, mact, nb, mmax, cst, qtab, rb, sc,
@@ -414,6 +418,13 @@ def field_kernel_batch(pts, chi, vconv, vmode, t, t_rest, zlift, below, hist_t, 
         qu[10][0] = 0
     xs0, ys0, zs0, e0, _, ver0, ever0, _, slot0, wt0, cnt0 = q0
     xs1, ys1, zs1, e1, _, ver1, ever1, _, slot1, wt1, cnt1 = q1
+    # flat views (entry (g, m, k) → (g (mmax + 1) + m)(nb + 1) + k) for whole-set copies
+    nfl = 2 * (mmax + 1) * (nb + 1)
+    e0f = e0.reshape((1, BATCH, nfl))
+    e1f = e1.reshape((2, BATCH, nfl))
+    cpf = cp.reshape((cp.shape[0], nfl))
+    cgf = cg.reshape(nfl)
+    cvf = cv.reshape(nfl)
     for i in range(pts.shape[0]):
         out[i, 0] = out[i, 1] = out[i, 2] = 0.0
         x, y, z = pts[i, 0], pts[i, 1], pts[i, 2]
@@ -472,11 +483,9 @@ def field_kernel_batch(pts, chi, vconv, vmode, t, t_rest, zlift, below, hist_t, 
                 p = cnt1[0]
                 xs1[p], ys1[p], zs1[p] = tx, ty, tz
                 if ever1[0, p] != vers[1]:
-                    for g in range(2):
-                        for m in range(mmax + 1):
-                            for k in range(nb + 1):
-                                e1[0, p, g, m, k] = cg[g, m, k]
-                                e1[1, p, g, m, k] = cv[g, m, k]
+                    for fi in range(nfl):
+                        e1f[0, p, fi] = cgf[fi]
+                        e1f[1, p, fi] = cvf[fi]
                     ever1[0, p] = ever1[1, p] = vers[1]
                 ver1[0, p] = ver1[1, p] = vers[1]
                 slot1[p] = ne
@@ -513,12 +522,9 @@ def field_kernel_batch(pts, chi, vconv, vmode, t, t_rest, zlift, below, hist_t, 
                 f = -fac * (2.0 * s1 * nodes[g] * weights[g])
                 p = cnt0[0]
                 xs0[p], ys0[p], zs0[p] = tx + s * ex, ty, abs(zs)
-                if ever0[0, p] != sver[o]:     # the entries _flush transposes
-                    for gg in range(2):
-                        for m in range(mmax + 1):
-                            if mact_p[m]:
-                                for k in range(m, nb + 1):
-                                    e0[0, p, gg, m, k] = cp[o, gg, m, k]
+                if ever0[0, p] != sver[o]:     # the set _flush transposes
+                    for fi in range(nfl):
+                        e0f[0, p, fi] = cpf[o, fi]
                     ever0[0, p] = sver[o]
                 ver0[0, p] = sver[o]
                 slot0[p] = ne

@@ -161,3 +161,22 @@ def test_every_point_is_the_same_alone_and_in_a_batch():
     together = field_lambda(m, pts)
     alone = np.vstack([field_lambda(m, p[None]) for p in pts])
     np.testing.assert_array_equal(together, alone)
+
+
+def test_points_at_one_height_share_their_delayed_pressure_cells():
+    """A rotor's blade points at one height below and above another rotor's disk (the
+    co-simulation case): their lift cells coincide and are read once per kernel call (the cell
+    slots of field_kernel_batch); the same numbers as each point alone, and as the exact
+    evaluation within its tolerance, also with a point at another height in between."""
+    m = _marched(30.0, revs=2)
+    centre = abs(field_lambda(m, np.zeros((1, 3)), exact=True)[0, 2])
+    r = np.linspace(0.1, 1.2, 12)
+    psi = np.linspace(0.0, 2 * math.pi, 12, endpoint=False)
+    for z in (-0.2, 0.2):
+        pts = np.column_stack([r * np.cos(psi), r * np.sin(psi), np.full(12, z)])
+        pts = np.insert(pts, 5, [0.3, 0.1, -0.7], axis=0)
+        together = field_lambda(m, pts)
+        alone = np.vstack([field_lambda(m, p[None]) for p in pts])
+        np.testing.assert_array_equal(together, alone)
+        err = np.abs(together - field_lambda(m, pts, exact=True)).max() / centre
+        assert err < 1e-6, (z, err)
