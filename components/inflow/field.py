@@ -307,14 +307,15 @@ def kernel_work(nb, mmax):
     (queue 0, queue 1, series_batch scratch and result, res, owner, tasks, cv, cg, cp, memo_p,
     sver, cum, ckey): the delayed pressure of lift cells cp[o, g, m, k] (CELL_SLOTS) with their
     keys memo_p[o] = (ta, tb, set) and version numbers sver[o]; the running integrals
-    cum[j, g, m, k] at the cell ends ckey[j] (history._coef_avg_cells)."""
+    cum[j, f] (flat entry f) at the cell ends ckey[j] (history._coef_avg_cells)."""
     sc, col, qt, row = batch_scratch(nb, mmax)
     cap = BATCH * ENTRIES_PER_POINT // 4
     c = (2, mmax + 1, nb + 1)
     return (_queue(1, nb, mmax), _queue(2, nb, mmax), (sc, col, qt, row, np.zeros((3, BATCH))),
             np.zeros((cap, 3)), np.zeros(cap, np.int64), np.zeros((TASKS_PER_POINT, 9)),
             np.zeros(c), np.zeros(c), np.zeros((CELL_SLOTS, *c)), np.full((CELL_SLOTS, 3), np.nan),
-            np.zeros(CELL_SLOTS, np.int64), np.zeros((2, *c)), np.full((2, 2), np.nan))
+            np.zeros(CELL_SLOTS, np.int64), np.zeros((2, 2 * (mmax + 1) * (nb + 1))),
+            np.full((2, 2), np.nan))
 
 
 @njit(cache=True)
@@ -423,6 +424,7 @@ def field_kernel_batch(pts, chi, vconv, vmode, t, t_rest, zlift, below, hist_t, 
     e0f = e0.reshape((1, BATCH, nfl))
     e1f = e1.reshape((2, BATCH, nfl))
     cpf = cp.reshape((cp.shape[0], nfl))
+    histf = hist.reshape((hist.shape[0], hist.shape[1], nfl))
     cgf = cg.reshape(nfl)
     cvf = cv.reshape(nfl)
     for i in range(pts.shape[0]):
@@ -515,8 +517,8 @@ def field_kernel_batch(pts, chi, vconv, vmode, t, t_rest, zlift, below, hist_t, 
                 o = sp - 4 if frozen else 2 + (j * NODE_SLOTS + g) % (CELL_SLOTS - 2)
                 if not (sp == memo_p[o, 2] and (ta == memo_p[o, 0] and tb == memo_p[o, 1] or
                                                 frozen)):
-                    _coef_avg_cells(hist_t, hist, head, count, ta, tb, sp, wsh, mact_p, vconv,
-                                    vmode, cp, o, memo_p, cum, ckey)
+                    _coef_avg_cells(hist_t, hist, histf, head, count, ta, tb, sp, wsh, mact_p,
+                                    vconv, vmode, cp, cpf, o, memo_p, cum, ckey)
                     vers[0] += 1
                     sver[o] = vers[0]
                 f = -fac * (2.0 * s1 * nodes[g] * weights[g])

@@ -108,10 +108,11 @@ def _coef_avg(hist_t, hist, head, count, ta, tb, si, wsh, out):
 
 
 @njit(cache=True, inline="always")
-def _cum_fill(hist_t, hist, head, count, tq, si, mact, cum, j):
-    """cum[j, g, m, k] = C(tq), the running integral in set si at time tq as :func:`_cum_at`
-    (unscaled), for the harmonics with mact[m] = 1 and k ≥ m (other entries are left as they
-    are). Bracketed once for all entries; ring-buffer indices wrapped by a subtraction."""
+def _cum_fill(hist_t, histf, head, count, tq, si, cumf, j):
+    """cumf[j, f] = C(tq), the running integral in set si at time tq as :func:`_cum_at`
+    (unscaled), for every entry f of the flat views histf[slot, set, f] = hist[slot, set, g, m, k]
+    and cumf (f = (g (mmax + 1) + m)(nb + 1) + k, contiguous: vectorised). Bracketed once for all
+    entries; ring-buffer indices wrapped by a subtraction."""
     size = hist_t.shape[0]
     last = head + count - 1
     if last >= size:
@@ -144,23 +145,18 @@ def _cum_fill(hist_t, hist, head, count, tq, si, mact, cum, j):
             i1 -= size
         w = (tq - hist_t[i0]) / (hist_t[i1] - hist_t[i0])
     w0 = 1.0 - w
-    for g in range(2):
-        for m in range(mact.shape[0]):
-            if mact[m] == 0:
-                continue
-            for k in range(m, cum.shape[3]):
-                cum[j, g, m, k] = (w0 * hist[i0, si, g, m, k] + w * hist[i1, si, g, m, k] +
-                                   d * hist[i0, si - 2, g, m, k])
+    for f in range(cumf.shape[1]):
+        cumf[j, f] = w0 * histf[i0, si, f] + w * histf[i1, si, f] + d * histf[i0, si - 2, f]
 
 
 @njit(cache=True, inline="always")
-def _coef_avg_cells(hist_t, hist, head, count, ta, tb, si, wsh, mact, vconv, vmode, out, o,
-                    memo, cum, ckey):
+def _coef_avg_cells(hist_t, hist, histf, head, count, ta, tb, si, wsh, mact, vconv, vmode, out,
+                    outf, o, memo, cumf, ckey):
     """:func:`_coef_avg` divided by the mass flows as in field._segment (Φ_p = Σ (τ̂/V) Φ: V_T
     for (0,1), vmode for the rest), into out[o, g, m, k] for the harmonics with mact[m] = 1 and
     k ≥ m, the entries the batched series reads (the others are left as they are; all are
-    written if the cell is degenerate); memo[o] = (ta, tb, si). cum[j, g, m, k] holds the
-    running integral of set si + 2 at the cell end ckey[j] = (t, si + 2), j = 0, 1: the end that
+    written if the cell is degenerate); memo[o] = (ta, tb, si). histf, outf: flat views of hist,
+    out (:func:`_cum_fill`). cumf[j, f] holds the running integral of set si + 2 at the cell end ckey[j] = (t, si + 2), j = 0, 1: the end that
     adjacent cells of a segment share (a cell's ta is the next one's tb) is read once (ckey is
     reset, NaN, by each kernel call). The same operations in the same order as the per-entry
     reading it replaced (running integrals, then the turn to the fixed frame, _to_fixed): the
@@ -184,37 +180,43 @@ def _coef_avg_cells(hist_t, hist, head, count, ta, tb, si, wsh, mact, vconv, vmo
         jb = 1
     else:
         jb = 1 if (ckey[0, 0] == ta and ckey[0, 1] == sk) else 0
-        _cum_fill(hist_t, hist, head, count, tb, si + 2, mact, cum, jb)
+        _cum_fill(hist_t, histf, head, count, tb, si + 2, cumf, jb)
         ckey[jb, 0], ckey[jb, 1] = tb, sk
     ja = 1 - jb
     if not (ckey[ja, 0] == ta and ckey[ja, 1] == sk):
-        _cum_fill(hist_t, hist, head, count, ta, si + 2, mact, cum, ja)
+        _cum_fill(hist_t, histf, head, count, ta, si + 2, cumf, ja)
         ckey[ja, 0], ckey[ja, 1] = ta, sk
     inv = 1.0 / (tb - ta)
     tm = 0.5 * (ta + tb)
     fac = 0.5 * (tb - ta)
     wl = 0.0
     cs = sn = 1.0
-    for m in range(out.shape[2]):
+    nm, nk = out.shape[2], out.shape[3]
+    for m in range(nm):
         if mact[m] == 0:
             continue
+        r0 = m * nk               # flat rows of (g, m): g = 0 at r0, g = 1 at r1
+        r1 = (nm + m) * nk
         wm = wsh[m]
-        if wm != 0.0 and wm != wl:
+        if wm == 0.0:
+            for k in range(m, nk):
+                outf[o, r0 + k] = (inv * cumf[jb, r0 + k] - inv * cumf[ja, r0 + k]) * sc
+                outf[o, r1 + k] = (inv * cumf[jb, r1 + k] - inv * cumf[ja, r1 + k]) * sc
+            continue
+        if wm != wl:
             x = wm * fac
             sx = math.sin(x) / x
             ph = wm * tm
             cs = math.cos(ph) * sx
             sn = math.sin(ph) * sx
             wl = wm
-        for k in range(m, out.shape[3]):
-            c = inv * cum[jb, 0, m, k] - inv * cum[ja, 0, m, k]
-            s = inv * cum[jb, 1, m, k] - inv * cum[ja, 1, m, k]
-            if wm != 0.0:
-                c, s = c * cs + s * sn, s * cs - c * sn
-            out[o, 0, m, k] = c * sc
-            out[o, 1, m, k] = s * sc
+        for k in range(m, nk):
+            c = inv * cumf[jb, r0 + k] - inv * cumf[ja, r0 + k]
+            s = inv * cumf[jb, r1 + k] - inv * cumf[ja, r1 + k]
+            outf[o, r0 + k] = (c * cs + s * sn) * sc
+            outf[o, r1 + k] = (s * cs - c * sn) * sc
     if mact[0]:
-        out[o, 0, 0, 1] *= vmode / vconv
+        outf[o, 1] *= vmode / vconv       # entry (0, 0, 1)
 
 
 @njit(cache=True)
