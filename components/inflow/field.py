@@ -384,10 +384,11 @@ def field_kernel_batch(pts, chi, vconv, vmode, t, t_rest, zlift, below, hist_t, 
     evaluated BATCH points at a time by field_batch.series_batch (tabulated top Q̄, qtab =
     special.qbar_top_table(nb, mmax); cst = fast_constants(nb, mmax, khat)), harmonics that are
     zero in the whole history skipped, delayed coefficients read once for consecutive entries
-    that share them (history._coef_avg_cells: memo, and the running integral at a cell end read
-    once for the two cells that share it; the lifted series' sets by (delay, field); a history
-    of one snapshot without rotating harmonics, steady operation, is the same at any delay:
-    read once per set).
+    that share them (history._coef_avg_cells: a lift cell is kept in the slot of its term and
+    node, so points at the same height and time read it once, and the running integral at a
+    cell end is read once for the two cells that share it; the lifted series' sets by (delay,
+    field); a history of one snapshot without rotating harmonics, steady operation, is the same
+    at any delay: read once per set).
     Per point, field_kernel's terms become tasks[j] = (kind, x, y, z, t, s₁, set, reverse, fac):
     kind 0 a lift segment (_segment: its nodes are queued), kind 1 a lifted series (_lifted after
     its segment), each with weight fac = ±1. Their entries res[e, xyz] are summed into
