@@ -141,6 +141,21 @@ def _lift_nodes(x, y, z, s1, ex, ez, lu, lw, reverse):
 
 
 @njit(cache=True)
+def _lift_cell(s1, u, wgt, ub, reverse):
+    """Node g of a lift segment: its distance s = s₁u² along the line and its quadrature cell
+    [s_lo, s_hi] (the images of the cumulated weights ub, ub + w: the delayed pressure is
+    averaged over the cell, product integration); reverse: s → s₁ − s. Returns (s, s_lo, s_hi,
+    ub + w)."""
+    s = s1 * u * u
+    s_lo = s1 * ub * ub
+    ub += wgt
+    s_hi = s1 * ub * ub
+    if reverse:
+        s, s_lo, s_hi = s1 - s, s1 - s_hi, s1 - s_lo
+    return s, s_lo, s_hi, ub
+
+
+@njit(cache=True)
 def _segment(x, y, z, s1, t, sp, ex, ez, vconv, vmode, hist_t, hist, head, count, nb, mmax,
              khat, imh, glt, glw, lu, lw, w, reverse=False):
     """−∫₀^s₁ ∇Φ_p(x + s e, t − s/V) ds for pressure set sp, along a segment wholly above or
@@ -155,14 +170,9 @@ def _segment(x, y, z, s1, t, sp, ex, ez, vconv, vmode, hist_t, hist, head, count
     nodes, weights = _lift_nodes(x, y, z, s1, ex, ez, lu, lw, reverse)
     ub = 0.0
     for g in range(nodes.shape[0]):
-        s = s1 * nodes[g] * nodes[g]
         # the pressure acted on the fluid now at x when it was at x + s e, at t − s/V: averaged
         # over the node's cell (product integration; the geometry varies slowly along it)
-        s_lo = s1 * ub * ub
-        ub += weights[g]
-        s_hi = s1 * ub * ub
-        if reverse:
-            s, s_lo, s_hi = s1 - s, s1 - s_hi, s1 - s_lo
+        s, s_lo, s_hi, ub = _lift_cell(s1, nodes[g], weights[g], ub, reverse)
         zs = z + s * ez
         _coef_avg(hist_t, hist, head, count, t - s_hi / vconv, t - s_lo / vconv, sp, wsh, cp)
         for gg in range(cp.shape[0]):
@@ -505,12 +515,7 @@ def field_kernel_batch(pts, chi, vconv, vmode, t, t_rest, zlift, below, hist_t, 
             nodes, weights = _lift_nodes(tx, ty, tz, s1, ex, ez, lu, lw, reverse)
             ub = 0.0
             for g in range(nodes.shape[0]):
-                s = s1 * nodes[g] * nodes[g]
-                s_lo = s1 * ub * ub
-                ub += weights[g]
-                s_hi = s1 * ub * ub
-                if reverse:
-                    s, s_lo, s_hi = s1 - s, s1 - s_hi, s1 - s_lo
+                s, s_lo, s_hi, ub = _lift_cell(s1, nodes[g], weights[g], ub, reverse)
                 zs = tz + s * ez
                 ta, tb = tt - s_hi / vconv, tt - s_lo / vconv
                 # the cell's slot: the same node of the same term of the point before (the
