@@ -70,6 +70,7 @@ class Master:
         self.step_index = 0
         self.iteration_log: list[IterationRecord] = []
         self._order: list[str] = []
+        self._outputs: dict[int, tuple] = {}     # _check_finite: outputs by component (id)
 
     # ----- set-up ---------------------------------------------------------------------------
     def initialize(self, t0: float = 0.0) -> None:
@@ -116,18 +117,22 @@ class Master:
     def _check_finite(self, comp) -> None:
         if getattr(comp, "outputs_checked", False):   # e.g. a player of recorded, checked values
             return
-        for v in comp.variables:
-            if v.causality != "output":
-                continue
-            arr = comp.values[v.name]
-            if not np.isfinite(arr).all():
+        outputs = self._outputs.get(id(comp))
+        if outputs is None:      # (name, scalar?) of each output, once per component
+            outputs = self._outputs[id(comp)] = tuple(
+                (v.name, v.shape == ()) for v in comp.variables if v.causality == "output")
+        values = comp.values
+        for name, scalar in outputs:
+            arr = values[name]
+            # a scalar through math (25x cheaper than a numpy reduction; most outputs are scalars)
+            if not (math.isfinite(arr) if scalar else np.isfinite(arr).all()):
                 bad = np.argwhere(~np.isfinite(np.atleast_1d(arr)))[0]
                 idx = "" if arr.ndim == 0 else f"[{','.join(str(int(i)) for i in bad)}]"
                 raise StepError(
                     f"component {comp.name!r} produced a non-finite value in output "
-                    f"{v.name!r}{idx} = {np.atleast_1d(arr)[tuple(bad)]} during step "
+                    f"{name!r}{idx} = {np.atleast_1d(arr)[tuple(bad)]} during step "
                     f"{self.step_index + 1} (t = {self.t:.9g} -> {self.t + self.options.dt:.9g} s)",
-                    component=comp.name, variable=v.name, t=self.t, step=self.step_index + 1)
+                    component=comp.name, variable=name, t=self.t, step=self.step_index + 1)
 
     def _advance(self, name: str, dt: float) -> None:
         comp = self.system.components[name]
