@@ -24,18 +24,11 @@ import numpy as np
 from cosim.component import Component, ComponentError, Variable
 from cosim.schema import Field
 
+from ..vectors import cross as _cross
 from .f1a import (KIND_COMPACT, KIND_PANEL, PARALLEL_MIN_WORK, AcousticsError, raise_status,
                   stream_step, stream_step_serial, to_soa)
 from .noncompact import section_axes, chordwise_points, panel_points
 from .observers import build_observers
-
-
-def _cross(a, b):
-    """a x b over the last axis (np.cross is slow on small arrays)."""
-    a, b = np.asarray(a, float), np.asarray(b, float)
-    return np.stack([a[..., 1] * b[..., 2] - a[..., 2] * b[..., 1],
-                     a[..., 2] * b[..., 0] - a[..., 0] * b[..., 2],
-                     a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]], axis=-1)
 
 
 def _check_rotors(value):

@@ -9,6 +9,7 @@ import numpy as np
 from cosim import Component, ComponentError, Variable
 from cosim.schema import Field, ScenarioError, validate
 
+from ..vectors import cross
 from .airfoil import BUILTIN
 from .model import RotorModel
 from .sensitivity import LOAD_ROWS, load_sensitivity
@@ -225,7 +226,7 @@ class Rotor(Component):
         self["beta"] = self._beta
         self["beta_dot"] = self._dbeta
         v_air, om = self._air()
-        self["v_air_hub_b"] = v_air - np.cross(om, m.x_hub)
+        self["v_air_hub_b"] = v_air - cross(om, m.x_hub)
         force, moment, thrust, torque = m.hub_loads(self._beta)
         self["force_hub_b"] = force
         self["moment_hub_b"] = moment

@@ -20,6 +20,7 @@ import math
 
 import numpy as np
 
+from ..vectors import cross
 from . import airfoil as af
 from .geometry import hub_frame, stations, sweep_offset, table_at
 from .kernel import blade_elements
@@ -165,20 +166,20 @@ class RotorModel:
         load = (self.f - self.m_span * self.a) * dr           # [blade, element, 3]
         force = load.sum(axis=(0, 1))
         arm_hub = self.x - self.x_hub
-        moment_aero = np.cross(arm_hub, self.f * dr).sum(axis=(0, 1))
+        moment_aero = cross(arm_hub, self.f * dr).sum(axis=(0, 1))
         if self.flap == "none":
-            moment = np.cross(arm_hub, load).sum(axis=(0, 1))
+            moment = cross(arm_hub, load).sum(axis=(0, 1))
         else:
             psi = self._psi_last
             e_r = (np.cos(psi)[:, None] * self.R_bh[:, 0]
                    + self.s * np.sin(psi)[:, None] * self.R_bh[:, 1])      # [blade, 3]
             hinge = self.x_hub + self.e * e_r
             f_q = load.sum(axis=1)
-            m_q = np.cross(self.x - hinge[:, None, :], load).sum(axis=1)
-            k = np.cross(e_r, self.z_h)
+            m_q = cross(self.x - hinge[:, None, :], load).sum(axis=1)
+            k = cross(e_r, self.z_h)
             mk = np.sum(m_q * k, axis=1)
             m_q = m_q - (mk - self.k_b * beta)[:, None] * k
-            moment = (np.cross(hinge - self.x_hub, f_q) + m_q).sum(axis=0)
+            moment = (cross(hinge - self.x_hub, f_q) + m_q).sum(axis=0)
         thrust = float(np.sum(self.lift * self.dr[None, :]))
         torque = -self.s * float(np.dot(moment_aero, self.z_h))
         return force, moment, thrust, torque
