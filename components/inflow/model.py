@@ -32,7 +32,7 @@ import numpy as np
 from scipy.linalg import lu_factor, lu_solve
 
 from . import matrices as mx
-from .propagator import Propagator, advance_states, skew_l_matrix, skew_powers, skew_structure
+from .propagator import Propagator, advance_states, skew_powers, skew_structure
 from .special import pbar_table
 
 CHI_MAX = math.radians(89.0)   # skew cap: the Fei mapping s₀ = −z/cos χ needs cos χ > 0

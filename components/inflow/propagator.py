@@ -156,7 +156,7 @@ class Propagator:
 
 def skew_structure(g: mx.Group, gamma: np.ndarray):
     """L̃(X) = Γ ∘ (X^near + sign·X^far) (matrices.skew_factors): the integer exponents and signs
-    of one group, so that L̃ is built per χ from a table of powers, without the broadcasting."""
+    of one group, from which skew_powers forms L̃'s coefficient matrices."""
     r, m = g.m[:, None], g.m[None, :]
     near = np.abs(m - r)
     far = np.broadcast_to(m + r, near.shape)
@@ -165,17 +165,9 @@ def skew_structure(g: mx.Group, gamma: np.ndarray):
         sign = np.where(r == 0, 0.0, sign)        # row r = 0: X^m only
     else:
         sign = -sign
-    # small integers (the structure is part of the pickled component state); gamma is shared
+    # exponents and signs are small integers; gamma is shared, not copied
     return (gamma, near.astype(np.int8), far.astype(np.int8),
             np.broadcast_to(sign, near.shape).astype(np.int8))
-
-
-def skew_l_matrix(structure, x: float) -> np.ndarray:
-    """L̃(X) from skew_structure: equal to matrices.l_matrix (same powers, same operations)."""
-    gamma, near, far, sign = structure
-    top = int(max(near.max(initial=0), far.max(initial=0)))
-    pw = float(x) ** np.arange(top + 1).astype(float)
-    return (pw[near] + sign * pw[far]) * gamma
 
 
 def skew_powers(structure) -> np.ndarray:

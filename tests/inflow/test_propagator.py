@@ -10,7 +10,7 @@ import pytest
 
 from components.inflow import matrices as mx
 from components.inflow.model import FiniteStateInflow
-from components.inflow.propagator import skew_l_matrix, skew_structure
+from components.inflow.propagator import skew_powers, skew_structure
 
 CT = 0.008
 DT = math.radians(1.0)           # 1° of azimuth, t̄ = Ωt
@@ -57,12 +57,15 @@ def _compare(model, exact, steps, flow=None, ct=CT):
     return worst_err / size, model._prop.n_builds - builds0
 
 
-def test_skew_l_matrix_equals_matrices_l_matrix():
-    for g, gm in zip(mx.make_groups(13), mx.make_groups(13)):
+def test_skew_powers_sum_to_matrices_l_matrix():
+    """L̃(X) = Σ X^p T_p (the tables every step reads, model.skew_tables) is matrices.l_matrix."""
+    for g in mx.make_groups(13):
         gamma = mx.gamma_matrix(g)
-        st = skew_structure(g, gamma)
+        t = skew_powers(skew_structure(g, gamma))
         for x in (0.0, 1e-7, 0.3, math.tan(math.radians(44.5))):
-            np.testing.assert_array_equal(skew_l_matrix(st, x), mx.l_matrix(g, x, gamma))
+            ref = mx.l_matrix(g, x, gamma)
+            lt = np.tensordot(float(x) ** np.arange(t.shape[0]), t, 1)
+            np.testing.assert_allclose(lt, ref, rtol=0, atol=1e-14 * np.abs(ref).max())
 
 
 @pytest.mark.parametrize("mass_flow", ["peters_he", "uniform"])
