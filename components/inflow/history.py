@@ -14,10 +14,11 @@ import math
 from numba import njit
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _bracket(hist_t, head, count, tq):
     """Ring-buffer slots (i0, i1) around time tq, strictly inside the buffer's span, and the
-    linear weight w of i1 (bisection over the count slots that start at head)."""
+    linear weight w of i1 (bisection over the count slots that start at head). Inlined where it
+    is called (the hot cell reader, _cum_fill)."""
     size = hist_t.shape[0]
     lo, hi = 0, count - 1
     while hi - lo > 1:
@@ -112,7 +113,7 @@ def _cum_fill(hist_t, histf, head, count, tq, si, cumf, j):
     """cumf[j, f] = C(tq), the running integral in set si at time tq as :func:`_cum_at`
     (unscaled), for every entry f of the flat views histf[slot, set, f] = hist[slot, set, g, m, k]
     and cumf (f = (g (mmax + 1) + m)(nb + 1) + k, contiguous: vectorised). Bracketed once for all
-    entries; ring-buffer indices wrapped by a subtraction."""
+    entries (:func:`_bracket`)."""
     size = hist_t.shape[0]
     last = head + count - 1
     if last >= size:
@@ -127,23 +128,7 @@ def _cum_fill(hist_t, histf, head, count, tq, si, cumf, j):
         w = 0.0
         d = -(hist_t[head] - tq)
     else:
-        lo, hi = 0, count - 1
-        while hi - lo > 1:
-            mid = (lo + hi) // 2
-            im = head + mid
-            if im >= size:
-                im -= size
-            if hist_t[im] <= tq:
-                lo = mid
-            else:
-                hi = mid
-        i0 = head + lo
-        if i0 >= size:
-            i0 -= size
-        i1 = head + hi
-        if i1 >= size:
-            i1 -= size
-        w = (tq - hist_t[i0]) / (hist_t[i1] - hist_t[i0])
+        i0, i1, w = _bracket(hist_t, head, count, tq)
     w0 = 1.0 - w
     for f in range(cumf.shape[1]):
         cumf[j, f] = w0 * histf[i0, si, f] + w * histf[i1, si, f] + d * histf[i0, si - 2, f]

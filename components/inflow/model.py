@@ -220,8 +220,8 @@ class FiniteStateInflow:
 
     def __getattr__(self, name):
         """The skew-dependent matrices that need a solve, formed on first use after a change of
-        χ (_rebuild drops them): lt = L̃, c_morillo = C = L̃⁻¹M, c_ph = L⁻¹, cinv (all columns of C⁻¹), e_adj =
-        the quasi-steady adjoint Δ = M⁻¹ L̃ K L̃⁻¹ M a (INFLOW-APPENDIX.md §8)."""
+        χ (_rebuild drops them): lt = L̃, c_morillo = C = L̃⁻¹M, c_ph = L⁻¹, cinv (all columns of
+        C⁻¹), e_adj = the quasi-steady adjoint Δ = M⁻¹ L̃ K L̃⁻¹ M a (INFLOW-APPENDIX.md §8)."""
         if name in _SOLVED_SKEW and "_x_built" in self.__dict__:
             self.__dict__.update(self.skew_solved(self._x_built))
             return self.__dict__[name]
@@ -238,8 +238,9 @@ class FiniteStateInflow:
 
     def _skew_c(self, x):
         """(L̃, L⁻¹ of Peters-He, C = L̃⁻¹M of Morillo) at skew parameter X, per group."""
-        pw = float(x) ** np.arange(skew_tables(self)[0][0].shape[0])
-        lt = tuple((pw @ t).reshape(g.size, g.size) for (t, _, _), g in zip(skew_tables(self), self.groups))
+        tables = skew_tables(self)
+        pw = float(x) ** np.arange(tables[0][0].shape[0])
+        lt = tuple((pw @ t).reshape(g.size, g.size) for (t, _, _), g in zip(tables, self.groups))
         c = tuple(np.linalg.solve(l, m) if l.size else np.zeros((0, 0)) for l, m in zip(lt, self.mass))
         c_ph = tuple(np.linalg.inv(l[np.ix_(i, i)]) for l, i in zip(lt, self.odd_idx))
         return lt, c_ph, c

@@ -10,11 +10,13 @@ The split matters for cost: x_ss is formed every step from the current C⁻¹ (t
 step) and the current V, so a steady state is exact whatever Φ is, and Φ only sets the transient
 rates. Φ is therefore rebuilt only when those rates would move by more than REBUILD_TOL: by the
 relative change of V_T or V plus RATE_PER_C times the relative change of C (Frobenius norm) since
-Φ was built (estimated from the move of the skew parameter X and the sensitivity of C to it
-measured at the build, so C itself, a solve, is formed only on a rebuild), or when dt̄ changes. REBUILD_TOL = 1 %, half the 2 % contract of model.step: a
-thrust step with V frozen within 2 % strayed from the exact exponential by 2.0 % of the
-transient (tests/inflow/test_propagator.py), with 1 % by 1 %; a rebuild costs a few ms. In forward flight χ moves a little every step (with
-λ_m); rebuilding Φ on every such move made the exponentials the dominant inflow cost.
+Φ was built, or when dt̄ changes. The change of C is estimated from the move of the skew
+parameter X and the sensitivity of C to it measured at the build, so C itself (a solve) is
+formed only on a rebuild. REBUILD_TOL = 1 %, half the 2 % contract of model.step: a thrust step
+with V frozen within 2 % strayed from the exact exponential by 2.0 % of the transient
+(tests/inflow/test_propagator.py), with 1 % by 1 %; a rebuild costs a few ms. In forward flight
+χ moves a little every step (with λ_m); rebuilding Φ on every such move made the exponentials
+the dominant inflow cost.
 
 RATE_PER_C: the relative change of B V C (and of Φ − I) per relative change of C is ≤ 1.25 over
 χ = 0…88° at N = 13 (checked with numpy, tests/inflow/test_propagator.py checks the trajectories

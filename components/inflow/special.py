@@ -34,15 +34,6 @@ GL_W = 0.5 * _GL_W
 NMAX_SUPPORTED = 40
 
 
-def double_factorial(k: int) -> float:
-    """k!! with 0!! = (−1)!! = 1."""
-    r = 1.0
-    while k > 1:
-        r *= k
-        k -= 2
-    return r
-
-
 def h_coef(n: int, m: int) -> float:
     """H_n^m = (n+m−1)!!(n−m−1)!! / ((n+m)!!(n−m)!!)  (DESIGN.md §5.3), for n ≥ m ≥ 0."""
     # product form avoids overflow of the double factorials at high n
