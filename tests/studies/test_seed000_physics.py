@@ -35,15 +35,13 @@ def test_upper_rotor_induces_more_inflow_on_the_lower_than_the_lower_on_the_uppe
     assert extra["lower"] > extra["upper"] > 0, extra
 
 
-@pytest.mark.xfail(strict=False, reason="ours is the other way round: the torque-balanced trim moves "
-                   "thrust to the upper rotor, whose distribution changes more (0.79 vs 0.20 dB at "
-                   "full resolution; docs/seed000.md)")
 def test_forward_flight_interaction_changes_the_lower_rotors_spl_pattern_more_than_the_upper(quick_runs):
     """Seed 000 §4.2, Figs. 10-11: "only a small change in magnitude of SPL as well as
     directivity for the upper rotor", "a considerable difference in the SPL distribution" for
     the lower. The distribution change is the spread over the plane of the per-observer change
     (its standard deviation: a uniform level shift, set by the trim's thrust split, does not
-    count). The level change itself is not larger for the lower rotor here (docs/seed000.md)."""
+    count). The mechanism is the blades' flapping (docs/seed000.md): with rigid blades the
+    upper rotor's distribution changes more."""
     spread = {}
     for rotor in ("upper", "lower"):
         d = (_map(quick_runs["coaxial_forward_interacting"], rotor, "lower_plane")
