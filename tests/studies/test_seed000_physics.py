@@ -84,3 +84,25 @@ def test_main_rotor_wake_changes_the_tail_rotor_in_plane_azimuthal_velocity(quic
     b = azimuthal_velocity(quick_runs["main_tail_isolated"], "tail").value
     assert a.shape == b.shape
     assert np.sqrt(np.mean((a - b) ** 2)) > 0.5
+
+
+def test_coaxial_hover_interaction_raises_both_rotors_over_the_plane(quick_runs):
+    """Seed 000 §4.2: "The SPL increases for both upper and lower rotors" (2-3 dB). Our lower
+    rotor's maximum, next to the disk, barely moves (thickness and loading cancel there), so
+    this checks the mean change over the plane: above 1 dB for each rotor."""
+    for rotor in ("upper", "lower"):
+        d = (_map(quick_runs["coaxial_hover_interacting"], rotor, "lower_plane")
+             - _map(quick_runs["coaxial_hover_isolated"], rotor, "lower_plane"))
+        assert d.mean() > 1.0, (rotor, d.mean())
+
+
+def test_main_rotor_wake_raises_the_tail_rotors_loading_noise_not_its_thickness_noise(quick_runs):
+    """Seed 000 §4.3: the wake changes the tail rotor's airloads. The loading noise's maximum on
+    the tail disk rises by more than 3 dB; the thickness noise, which sees only the blades'
+    motion, moves by less than 0.5 dB (docs/seed000.md: why the total hardly changes)."""
+    def peak(run, term):
+        return float(polar_map(run, max_spl(run, term), "tail_disk")[2].max())
+
+    a, b = quick_runs["main_tail_interacting"], quick_runs["main_tail_isolated"]
+    assert peak(a, "p_loading") - peak(b, "p_loading") > 3.0
+    assert abs(peak(a, "p_thickness") - peak(b, "p_thickness")) < 0.5
