@@ -17,6 +17,12 @@ def _map(run, rotor, prefix):
     return polar_map(run, max_spl(run, f"{rotor}_p_total"), prefix)[2]
 
 
+def _extra_inflow(runs, config, rotor):
+    """Mean inflow over the rotor's disk, interacting minus isolated (m/s)."""
+    return (inflow_over_disk(runs[f"{config}_interacting"], rotor).value.mean()
+            - inflow_over_disk(runs[f"{config}_isolated"], rotor).value.mean())
+
+
 @pytest.mark.parametrize("config", list(CONFIGS))
 def test_interaction_makes_the_observer_plane_louder(quick_study, config):
     """Seed 000 §4.2-4.3: the interacting case has the higher max SPL on the observer plane."""
@@ -27,11 +33,7 @@ def test_interaction_makes_the_observer_plane_louder(quick_study, config):
 @pytest.mark.parametrize("config", ["coaxial_hover", "coaxial_forward"])
 def test_upper_rotor_induces_more_inflow_on_the_lower_than_the_lower_on_the_upper(quick_runs, config):
     """Seed 000 §4.2, Figs. 6-7: V_21 (upper on lower) exceeds V_12 (lower on upper)."""
-    extra = {}
-    for rotor in ("upper", "lower"):
-        a = inflow_over_disk(quick_runs[f"{config}_interacting"], rotor).value.mean()
-        b = inflow_over_disk(quick_runs[f"{config}_isolated"], rotor).value.mean()
-        extra[rotor] = a - b
+    extra = {rotor: _extra_inflow(quick_runs, config, rotor) for rotor in ("upper", "lower")}
     assert extra["lower"] > extra["upper"] > 0, extra
 
 
@@ -48,6 +50,16 @@ def test_forward_flight_interaction_changes_the_lower_rotors_spl_pattern_more_th
              - _map(quick_runs["coaxial_forward_isolated"], rotor, "lower_plane"))
         spread[rotor] = float(np.std(d))
     assert spread["lower"] > spread["upper"], spread
+
+
+@pytest.mark.parametrize("rotor", ["upper", "lower"])
+def test_interaction_adds_more_inflow_in_hover_than_in_forward_flight(quick_runs, rotor):
+    """Seed 000 §4.2: "The additional induced velocities are significantly larger for the two
+    rotors in hover than in forward flight" (ours: 6.0 against 5.1 m/s on the upper rotor, 11.4
+    against 9.5 m/s on the lower; the free stream raises the mass flow through both wakes)."""
+    hover = _extra_inflow(quick_runs, "coaxial_hover", rotor)
+    forward = _extra_inflow(quick_runs, "coaxial_forward", rotor)
+    assert hover > 1.1 * forward > 0, (hover, forward)
 
 
 @pytest.mark.parametrize("case", ["coaxial_hover_interacting", "coaxial_hover_isolated"])
