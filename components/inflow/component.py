@@ -8,6 +8,7 @@ computed in the hub frame mirrored in y (DESIGN.md §4), so one model serves bot
 from __future__ import annotations
 
 import math
+from collections import deque
 
 import numpy as np
 
@@ -27,6 +28,33 @@ def element_widths(r: np.ndarray, radius: float) -> np.ndarray:
     lo = np.concatenate([[max(0.0, r[0] - (mid[0] - r[0]))], mid])
     hi = np.concatenate([mid, [min(radius, r[-1] + (r[-1] - mid[-1]))]])
     return np.maximum(hi - lo, 0.0)
+
+
+class PassageMean:
+    """Running time mean of a scalar over the last blade passage (window 2π/(Ω B)).
+
+    The other rotors' mean through the disk is sampled at the own blades, so it carries the
+    blade crossings as a B/rev ripple (multiples of it: 6/rev on a 3 + 3 coaxial, about 9 % of
+    the mean). A boxcar of one passage removes that harmonic and its multiples, so the wake's
+    mass flow, and with it the propagator, stays steady in steady flight; it lags by half a
+    passage. Each sample holds over its step; the oldest is cut to fit the window exactly."""
+
+    def __init__(self):
+        self.samples = deque()       # (dt, value), oldest first
+        self.weighted = 0.0          # sum of dt * value
+        self.span = 0.0              # sum of dt
+
+    def update(self, value: float, dt: float, window: float) -> float:
+        self.samples.append((dt, value))
+        self.weighted += dt * value
+        self.span += dt
+        while len(self.samples) > 1 and self.span - self.samples[0][0] >= window:
+            d, v = self.samples.popleft()
+            self.weighted -= d * v
+            self.span -= d
+        if self.span <= window:          # the run is younger than one passage
+            return self.weighted / self.span
+        return (self.weighted - (self.span - window) * self.samples[0][1]) / window
 
 
 class Inflow(InflowBase):
@@ -54,6 +82,7 @@ class Inflow(InflowBase):
         self.z_lift = float(params.get("z_lift", 1.0))
         self.rho = float(params.get("density", 1.225))
         nb, ne = int(params["n_blades"]), int(params["n_elements"])
+        self.n_blades = nb
         self.model = self._model_from_params(params)
         self.probe_names = list(dict(params.get("probes", {})))
         self.x_hub_b, self.r_bh, self.beta, self.omega_r = np.zeros(3), np.eye(3), 0.0, 1.0
@@ -75,7 +104,7 @@ class Inflow(InflowBase):
             *self._state_variables(self.model),
         ]
 
-    def _read(self):
+    def _read(self, dt):
         omega = float(self["omega"])
         if not omega > 0 or not math.isfinite(omega):
             raise ComponentError(f"{self.name}: input omega must be positive (rad/s), got {omega}")
@@ -92,7 +121,10 @@ class Inflow(InflowBase):
         psi_w = np.asarray(self["azimuth"], float) - self.beta
         scale = self.rho * omega ** 2 * self.radius ** 3
         tau = self.model.tau_from_blades(lift / scale, rbar, drbar, psi_w)
-        return omega, mu, lam_f + self._others_through_disk(rbar, drbar, omega_r), rbar, psi_w, tau
+        others = self._others_through_disk(rbar, drbar, omega_r)
+        if others or self._passage.samples:
+            others = self._passage.update(others, dt, 2 * math.pi / (omega * self.n_blades))
+        return omega, mu, lam_f + others, rbar, psi_w, tau
 
     def _others_through_disk(self, rbar, drbar, omega_r):
         """Area-weighted mean (weights r̄ dr̄) of the other rotors' induced velocity through the
@@ -108,12 +140,13 @@ class Inflow(InflowBase):
         return float(np.sum(normal * w[None, :]) / (normal.shape[0] * np.sum(w))) / omega_r
 
     def initialize(self, t0):
+        self._passage = PassageMean()
         self.model.t = 0.0
         self.model.reset_history(rest=True)
         self._write_model_outputs()
 
     def step(self, t, dt):
-        omega, mu, lam_f, rbar, psi_w, tau = self._read()
+        omega, mu, lam_f, rbar, psi_w, tau = self._read(dt)
         self._set_flow(mu, lam_f)
         self._guard(self.model.step, omega * dt, tau)
         lam = self.model.disk_inflow(rbar[None, :], psi_w[:, None])       # [blade, element]

@@ -193,3 +193,29 @@ def test_adjoint_sets_follow_the_below_method_and_a_mismatch_is_named():
     a = char.velocity_at(pts)
     b = fei.velocity_at(pts)
     np.testing.assert_allclose(a, b, atol=0.005 * W0)
+
+
+def test_passage_mean_removes_the_blade_passage_harmonics_and_is_a_boxcar():
+    """The others' mean through the disk is averaged over one blade passage (component.py,
+    PassageMean): a constant plus B/rev and 2B/rev ripples comes out as the constant; with
+    uneven steps it equals the exact boxcar integral of the held samples."""
+    from components.inflow.component import PassageMean
+    nb, omega = 3, 20.0
+    window = 2 * math.pi / (omega * nb)
+    dt = math.radians(1.0) / omega
+    pm = PassageMean()
+    for i in range(720):
+        psi = omega * i * dt
+        out = pm.update(0.4 + 0.05 * math.sin(nb * psi + 0.3) + 0.02 * math.cos(2 * nb * psi), dt, window)
+    assert out == pytest.approx(0.4, abs=1e-12)
+    rng = np.random.default_rng(3)
+    steps, values = rng.uniform(0.2, 1.3, 200) * dt, rng.normal(size=200)
+    pm = PassageMean()
+    for d, v in zip(steps, values):
+        out = pm.update(v, d, window)
+    # the exact mean of the piecewise-constant signal over the last `window` seconds
+    t_end = np.cumsum(steps)
+    lo = t_end[-1] - window
+    t_start = t_end - steps
+    overlap = np.clip(np.minimum(t_end, t_end[-1]) - np.maximum(t_start, lo), 0.0, None)
+    assert out == pytest.approx(float(overlap @ values) / window, rel=1e-10)
