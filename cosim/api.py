@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import signal
 import sys
+import warnings
 from contextlib import contextmanager
 from pathlib import Path
 
@@ -87,6 +88,7 @@ def run_scenario(source, *, steps=None, revolutions=None, log_path=None, quiet=T
         with _sigterm_as_interrupt():
             master.initialize(t0)
             master.run(n, on_step=cb, progress=progress)
+        _end_of_run_warnings(system, writer)
         if writer:
             writer.event("run", {"status": "completed", "steps": master.step_index,
                                  "t_end_s": master.t})
@@ -109,6 +111,17 @@ def run_scenario(source, *, steps=None, revolutions=None, log_path=None, quiet=T
         writer.close()
     system.master = master
     return system
+
+
+def _end_of_run_warnings(system, writer) -> None:
+    """Each component's run_warnings() after a completed run: a "warning" event in the log and
+    a RuntimeWarning (printed by the CLI), so that e.g. an unconverged trim is not missed."""
+    for name, comp in system.components.items():
+        notes = getattr(comp, "run_warnings", None)
+        for msg in (notes() if notes else []):
+            if writer:
+                writer.event("warning", {"component": name, "message": msg})
+            warnings.warn(msg, RuntimeWarning, stacklevel=3)
 
 
 def _close_on_fault(writer, record) -> None:

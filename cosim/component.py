@@ -122,6 +122,11 @@ class Component:
         """Low-rate records (trim iterations, notes) produced by the last step; logged as JSON."""
         return []
 
+    def run_warnings(self) -> list[str]:
+        """What a user must know about a run that completed (e.g. a trim that had not converged
+        when it ended); logged as "warning" events and raised as RuntimeWarning (cosim.api)."""
+        return []
+
     # ----- state for rollback and checkpoints ---------------------------------------------
     def get_state(self) -> bytes:
         """The full internal state (every attribute but configuration) as bytes."""

@@ -260,3 +260,16 @@ class Trim(Component):
     def events(self):
         out, self._pending = self._pending, []
         return out
+
+    def run_warnings(self):
+        if self["converged"] > 0.5 or self._done:
+            return []         # converged, or already reported as trim_failed (on_failure = warn)
+        last = {n: float(self[f"residual_{n}"]) for n in self._names}
+        worst = max(last, key=lambda n: abs(last[n]))
+        state = (f"{self._iter} control updates, largest normalized residual {worst} = "
+                 f"{last[worst]:.3g} against the tolerance {self.p['tolerance']}" if self._iter
+                 else "the loads were never evaluated")
+        return [f"trim {self.name!r} had not converged when the run ended ({state}): the loads "
+                f"are not trimmed. Run more revolutions (one evaluation takes settle_revs + "
+                f"average_revs = {self.p['settle_revs'] + self.p['average_revs']:g} revolutions) "
+                f"or start from better initial_deg"]

@@ -174,3 +174,33 @@ def test_more_targets_than_controls_is_a_scenario_error():
     with pytest.raises(ScenarioError, match="as many controls as targets"):
         Trim("trim", rotors=["a"], controls=["a.theta0"], thrust={"a": 1.0},
              roll_moment={"a": 0.0})
+
+
+def test_a_trim_the_run_ends_before_it_converges_warns_with_its_residual():
+    """run_warnings (cosim.api raises them as RuntimeWarning and logs them): none once converged;
+    before that the largest residual and the cost of one evaluation are named."""
+    rotors = {"main": _rotor("main")}
+    trim = Trim("trim", rotors=["main"], controls=["main.theta0"], thrust={"main": 20000.0},
+                initial_deg={"main.theta0": 6.0}, settle_revs=1.0, tolerance=0.002)
+    _run(rotors, trim, revs=0)
+    assert "the loads were never evaluated" in trim.run_warnings()[0]
+    _run(rotors, trim, revs=3)                     # two evaluations: not converged yet
+    assert not trim["converged"]
+    (msg,) = trim.run_warnings()
+    assert "trim 'trim' had not converged" in msg and "thrust_main" in msg and "= 2 revolutions" in msg
+    _run(rotors, trim, revs=40)
+    assert trim["converged"] == 1.0 and trim.run_warnings() == []
+
+
+def test_an_unconverged_trim_is_a_runtime_warning_and_a_logged_event(tmp_path):
+    from cosim.api import run_scenario
+    from cosim.log import read_log
+    src = Path(__file__).resolve().parents[2] / "scenarios" / "seed000" / "coaxial_hover_isolated.toml"
+    log = tmp_path / "short.mcap"
+    with pytest.warns(RuntimeWarning, match="had not converged"):
+        run_scenario(str(src), revolutions=1, log_path=log, quiet=True,
+                     overrides={"rotors.0.n_elements": 4, "rotors.1.n_elements": 4,
+                                "components.acoustics.rotors": {"upper": [3, 4], "lower": [3, 4]},
+                                "run.step_deg": 10.0})
+    warned = [e for e in read_log(log).events if e.get("source") == "warning"]
+    assert warned and warned[0]["component"] == "trim"
