@@ -59,6 +59,9 @@ def run_case(case: Case, out_dir: str, quick: bool) -> dict:
     try:
         system = run_scenario(source, log_path=log_path)
         row["steps"] = int(system.master.step_index)
+        trim = system.components.get("trim")
+        if trim is not None:
+            row["trim_converged"] = bool(trim["converged"] > 0.5)
     except Exception as exc:      # reported in the table; the other cases go on
         row["status"], row["error"] = "failed", f"{type(exc).__name__}: {exc}".splitlines()[0][:400]
     row["wall_s"] = round(time.perf_counter() - t0, 1)
@@ -94,6 +97,8 @@ def run_cases(cases, out_dir, quick=False, workers=None, echo=print) -> list[dic
 def _echo_row(row, echo):
     if echo:
         msg = f"{row['case']:34s} {row['wall_s']:7.1f} s  {row['status']}"
+        if row.get("trim_converged") is False:
+            msg += " (trim NOT converged: its loads are not trimmed)"
         echo(msg + (f": {row['error']}" if row["error"] else ""))
 
 
