@@ -34,8 +34,8 @@ class PassageMean:
     """Running time mean of a scalar over the last blade passage (window 2π/(Ω B)).
 
     The other rotors' mean through the disk is sampled at the own blades, so it carries the
-    blade crossings as a B/rev ripple (multiples of it: 6/rev on a 3 + 3 coaxial, about 9 % of
-    the mean). A boxcar of one passage removes that harmonic and its multiples, so the wake's
+    blade crossings as a B/rev ripple (multiples of it: 6/rev on a 3 + 3 coaxial in hover, 30 %
+    of the mean peak to peak on the lower rotor, 50 % on the upper). A boxcar of one passage removes that harmonic and its multiples, so the wake's
     mass flow, and with it the propagator, stays steady in steady flight; it lags by half a
     passage. Each sample holds over its step; the oldest is cut to fit the window exactly."""
 
