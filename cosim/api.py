@@ -88,7 +88,6 @@ def run_scenario(source, *, steps=None, revolutions=None, log_path=None, quiet=T
         with _sigterm_as_interrupt():
             master.initialize(t0)
             master.run(n, on_step=cb, progress=progress)
-        _end_of_run_warnings(system, writer)
         if writer:
             writer.event("run", {"status": "completed", "steps": master.step_index,
                                  "t_end_s": master.t})
@@ -107,6 +106,7 @@ def run_scenario(source, *, steps=None, revolutions=None, log_path=None, quiet=T
         if progress is not None:
             progress.close()
         master.terminate()
+    _end_of_run_warnings(system, writer)     # after terminate: an FMU reports at fmi2Terminate
     if writer:
         writer.close()
     system.master = master
@@ -120,7 +120,10 @@ def _end_of_run_warnings(system, writer) -> None:
         notes = getattr(comp, "run_warnings", None)
         for msg in (notes() if notes else []):
             if writer:
-                writer.event("warning", {"component": name, "message": msg})
+                try:
+                    writer.event("warning", {"component": name, "message": msg})
+                except LogError:
+                    pass          # e.g. a full disk: the steps are saved, the warning still shows
             warnings.warn(msg, RuntimeWarning, stacklevel=3)
 
 

@@ -124,7 +124,8 @@ class Component:
 
     def run_warnings(self) -> list[str]:
         """What a user must know about a run that completed (e.g. a trim that had not converged
-        when it ended); logged as "warning" events and raised as RuntimeWarning (cosim.api)."""
+        when it ended); asked after terminate(), logged as "warning" events and raised as
+        RuntimeWarning (cosim.api). An FMU of the component logs them at fmi2Terminate."""
         return []
 
     # ----- state for rollback and checkpoints ---------------------------------------------

@@ -283,6 +283,8 @@ class FmuComponent(Component):
         self._fmu = None
         self._failed, self._failed_status = None, None   # the call that returned error/fatal
         self._messages: deque = deque(maxlen=20)
+        self._terminate_warnings: list[str] = []    # logged at fmi2Warning during fmi2Terminate
+        self._terminating = False
         self._saved_states: dict[int, object] = {}
         declared = [g for g in groups if g.causality != "parameter" or g.fmi_base.isidentifier()]
         self._declared = {g.name: g for g in declared}
@@ -341,6 +343,12 @@ class FmuComponent(Component):
     def _log(self, env, instance, status, category, message):
         text = " ".join((message.decode("utf-8", "replace") if message else "").split())
         self._messages.append(f"[{_STATUS[status] if 0 <= status < 6 else status}] {text}")
+        if self._terminating and status == 1:       # fmi2Warning
+            self._terminate_warnings.append(text)
+
+    def run_warnings(self) -> list[str]:
+        """The warnings the FMU logged while terminating (ours log Component.run_warnings there)."""
+        return [f"{self.label}: {w}" for w in self._terminate_warnings]
 
     def _error(self, what: str, exc=None) -> FmuError:
         status = getattr(exc, "status", None)
@@ -448,10 +456,12 @@ class FmuComponent(Component):
                         fmu.freeFMUstate(state)
                     except Exception:
                         pass
+                self._terminating = True
                 try:
                     fmu.terminate()
                 except Exception:
                     pass   # terminate must not hide the first error
+                self._terminating = False
             self._saved_states.clear()
             try:
                 # not fmpy's freeInstance(), which also dlcloses: pythonfmu's binary cannot be

@@ -27,7 +27,7 @@ from pathlib import Path
 import numpy as np
 
 from pythonfmu import Fmi2Slave
-from pythonfmu.enums import Fmi2Causality, Fmi2Initial, Fmi2Variability
+from pythonfmu.enums import Fmi2Causality, Fmi2Initial, Fmi2Status, Fmi2Variability
 from pythonfmu.variables import Boolean, Integer, Real, String
 
 SPEC_FILE = "component.json"
@@ -290,6 +290,10 @@ class RotorcosimSlave(Fmi2Slave):
 
     def terminate(self):
         self.component.terminate()
+        # what a completed run must not hide (Component.run_warnings), as FMI warnings: the
+        # importer reads them from its logger (cosim.fmu.FmuComponent.run_warnings)
+        for message in self.component.run_warnings():
+            self.log(message, Fmi2Status.warning, "logStatusWarning")
 
     # ----- FMU state ------------------------------------------------------------------------
     def _get_fmu_state(self):

@@ -50,6 +50,13 @@ def test_scenario_with_every_component_as_fmu_is_identical_to_in_process(tmp_pat
         other = log_b.channels[topic]
         assert list(ch.step) == list(other.step) == list(range(STEPS + 1)), topic
         assert relative_difference(ch.values, other.values) <= 1e-12, topic
+    # the end-of-run warnings (coaxial_hover's trim cannot converge in 12 steps) reach the log
+    # and the user from the FMUs too: logged at fmi2Terminate, read from the FMI logger
+    warned_a = [(e["component"], e["message"]) for e in log_a.events if e.get("source") == "warning"]
+    warned_b = [(e["component"], e["message"]) for e in log_b.events if e.get("source") == "warning"]
+    assert bool(warned_a) == (scenario == "coaxial_hover")
+    assert [c for c, _ in warned_a] == [c for c, _ in warned_b]
+    assert all(mb.endswith(ma) for (_, ma), (_, mb) in zip(warned_a, warned_b))
 
 
 def test_libcosim_runs_the_isolated_rotor_ssp_like_our_jacobi_master(tmp_path):
